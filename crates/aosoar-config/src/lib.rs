@@ -113,9 +113,8 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T,
 
 /// Read and parse a TOML file into `T`.
 pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        ConfigError::new("", format!("cannot read the file: {e}")).in_file(path)
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::new("", format!("cannot read the file: {e}")).in_file(path))?;
     from_toml_str(&text, &path.display().to_string())
 }
 

@@ -1,0 +1,209 @@
+//! Aerodynamic forces and moments of the airframe (without the propeller), body frame FRD.
+//!
+//! Linear stability and control derivatives (Etkin & Reid, "Dynamics of Flight", ch. 4), with the
+//! lift and the attached-flow drag blended into flat-plate coefficients past stall through the
+//! sigmoid of Beard & McLain ("Small Unmanned Aircraft", 2012, eqs. 4.9-4.10). Lift and drag act in
+//! the wind axes and are rotated into the body by alpha (the stability-axis transform).
+
+use crate::config::{AeroCoefficients, WingGeometry};
+use nalgebra::Vector3;
+
+/// Control-surface deflections, rad. Positive: trailing edge down (elevator, ailerons), trailing
+/// edge left (rudder) — so +elevator pitches down, +left/-right aileron rolls right.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Surfaces {
+    pub elevator: f64,
+    pub aileron_left: f64,
+    pub aileron_right: f64,
+    pub rudder: f64,
+}
+
+/// Below this airspeed the non-dimensional rates are meaningless; forces go to zero with q anyway.
+const MIN_AIRSPEED_MPS: f64 = 0.1;
+
+/// Angle of attack and sideslip of an air-relative velocity in the body frame, rad.
+pub fn alpha_beta(v_air_b: &Vector3<f64>) -> (f64, f64, f64) {
+    let airspeed = v_air_b.norm();
+    let alpha = v_air_b.z.atan2(v_air_b.x);
+    let beta = if airspeed > MIN_AIRSPEED_MPS {
+        (v_air_b.y / airspeed).clamp(-1.0, 1.0).asin()
+    } else {
+        0.0
+    };
+    (airspeed, alpha, beta)
+}
+
+/// Blend factor of Beard & McLain eq. 4.10: 0 in attached flow, 1 far past stall.
+fn stall_blend(alpha: f64, alpha0: f64, m: f64) -> f64 {
+    let a = (-m * (alpha - alpha0)).exp();
+    let b = (m * (alpha + alpha0)).exp();
+    if !a.is_finite() || !b.is_finite() {
+        return 1.0;
+    }
+    (1.0 + a + b) / ((1.0 + a) * (1.0 + b))
+}
+
+/// Lift and drag coefficients at `alpha` (no rate or control terms), for polars and trim.
+pub fn static_cl_cd(c: &AeroCoefficients, alpha: f64, cl_extra: f64) -> (f64, f64) {
+    let sigma = stall_blend(alpha, c.stall_alpha_rad, c.stall_blend_per_rad);
+    let cl_attached = c.cl0 + c.cl_alpha_per_rad * alpha + cl_extra;
+    let (s, co) = alpha.sin_cos();
+    let cl_plate = 2.0 * s.signum() * s * s * co;
+    let cl = (1.0 - sigma) * cl_attached + sigma * cl_plate;
+    let cd_attached = c.cd0 + c.induced_k * cl_attached * cl_attached;
+    let cd_plate = c.cd0 + 2.0 * s * s;
+    let cd = (1.0 - sigma) * cd_attached + sigma * cd_plate;
+    (cl, cd)
+}
+
+/// Force and moment, body frame, N and N m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wrench {
+    pub force: Vector3<f64>,
+    pub moment: Vector3<f64>,
+}
+
+/// Airframe aerodynamics for an air-relative velocity `v_air_b` (body, m/s) and the body's rate
+/// relative to the air `omega_air_b` (rad/s).
+pub fn airframe_wrench(
+    c: &AeroCoefficients,
+    g: &WingGeometry,
+    rho: f64,
+    v_air_b: &Vector3<f64>,
+    omega_air_b: &Vector3<f64>,
+    s: &Surfaces,
+) -> Wrench {
+    let (airspeed, alpha, beta) = alpha_beta(v_air_b);
+    if airspeed < MIN_AIRSPEED_MPS {
+        return Wrench {
+            force: Vector3::zeros(),
+            moment: Vector3::zeros(),
+        };
+    }
+    let qbar_s = 0.5 * rho * airspeed * airspeed * g.wing_area_m2;
+    let half_span_over_v = g.span_m / (2.0 * airspeed);
+    let half_chord_over_v = g.mean_chord_m / (2.0 * airspeed);
+    let (p_hat, q_hat, r_hat) = (
+        omega_air_b.x * half_span_over_v,
+        omega_air_b.y * half_chord_over_v,
+        omega_air_b.z * half_span_over_v,
+    );
+    let aileron = 0.5 * (s.aileron_left - s.aileron_right);
+    let flap = 0.5 * (s.aileron_left + s.aileron_right);
+
+    let cl_extra = c.cl_q * q_hat + c.cl_de_per_rad * s.elevator + c.cl_flap_per_rad * flap;
+    let (cl, cd) = static_cl_cd(c, alpha, cl_extra);
+    let cy = c.cy_beta_per_rad * beta + c.cy_dr_per_rad * s.rudder;
+
+    let roll = c.cl_beta_per_rad * beta
+        + c.cl_p * p_hat
+        + c.cl_r * r_hat
+        + c.cl_da_per_rad * aileron
+        + c.cl_dr_per_rad * s.rudder;
+    let pitch = c.cm0 + c.cm_alpha_per_rad * alpha + c.cm_q * q_hat + c.cm_de_per_rad * s.elevator;
+    let yaw = c.cn_beta_per_rad * beta
+        + c.cn_p * p_hat
+        + c.cn_r * r_hat
+        + c.cn_da_per_rad * aileron
+        + c.cn_dr_per_rad * s.rudder;
+
+    // Lift is normal to the air-relative velocity in the x-z plane, drag along it.
+    let (sa, ca) = alpha.sin_cos();
+    let fx = qbar_s * (-cd * ca + cl * sa);
+    let fz = qbar_s * (-cd * sa - cl * ca);
+    let fy = qbar_s * cy;
+    Wrench {
+        force: Vector3::new(fx, fy, fz),
+        moment: Vector3::new(
+            qbar_s * g.span_m * roll,
+            qbar_s * g.mean_chord_m * pitch,
+            qbar_s * g.span_m * yaw,
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::PlantConfig;
+
+    fn cfg() -> PlantConfig {
+        PlantConfig::default_config()
+    }
+
+    #[test]
+    fn lift_opposes_gravity_in_level_flight() {
+        let c = cfg();
+        let a = &c.aircraft;
+        let alpha: f64 = 0.08;
+        let v = Vector3::new(10.0 * alpha.cos(), 0.0, 10.0 * alpha.sin());
+        let w = airframe_wrench(
+            &a.aero,
+            &a.geometry,
+            1.225,
+            &v,
+            &Vector3::zeros(),
+            &Surfaces::default(),
+        );
+        assert!(w.force.z < 0.0, "lift points up (-z body)");
+        assert!(w.force.y.abs() < 1e-12);
+        // Drag is along -v_air.
+        let drag = -w.force.dot(&v.normalize());
+        assert!(drag > 0.0);
+    }
+
+    #[test]
+    fn controls_have_their_documented_signs() {
+        let c = cfg();
+        let a = &c.aircraft;
+        let v = Vector3::new(10.0, 0.0, 0.5);
+        let base = airframe_wrench(
+            &a.aero,
+            &a.geometry,
+            1.225,
+            &v,
+            &Vector3::zeros(),
+            &Surfaces::default(),
+        );
+        let with =
+            |s: Surfaces| airframe_wrench(&a.aero, &a.geometry, 1.225, &v, &Vector3::zeros(), &s);
+        let e = with(Surfaces {
+            elevator: 0.1,
+            ..Default::default()
+        });
+        assert!(e.moment.y < base.moment.y, "+elevator pitches down");
+        let ail = with(Surfaces {
+            aileron_left: 0.1,
+            aileron_right: -0.1,
+            ..Default::default()
+        });
+        assert!(
+            ail.moment.x > base.moment.x,
+            "+left/-right aileron rolls right"
+        );
+        let r = with(Surfaces {
+            rudder: 0.1,
+            ..Default::default()
+        });
+        assert!(r.moment.z < base.moment.z, "+rudder yaws left");
+    }
+
+    #[test]
+    fn lift_peaks_near_the_stall_angle() {
+        let c = cfg().aircraft.aero;
+        let alphas: Vec<f64> = (0..400).map(|i| i as f64 * 0.001).collect();
+        let (imax, _) = alphas
+            .iter()
+            .map(|&a| static_cl_cd(&c, a, 0.0).0)
+            .enumerate()
+            .fold(
+                (0, f64::MIN),
+                |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
+            );
+        let alpha_peak = alphas[imax];
+        assert!(
+            (alpha_peak - c.stall_alpha_rad).abs() < 0.05,
+            "peak at {alpha_peak}"
+        );
+    }
+}

@@ -1,0 +1,137 @@
+//! Zero-throttle soaring equilibria: the places where the aircraft can hold its position without
+//! power. With zero ground speed the air-relative velocity is minus the local wind, so a power-off
+//! trim exists exactly where the glide polar's sink rate at the local wind speed equals the local
+//! updraft (see [`crate::trim`]): `excess updraft = w - sink(|v|) = 0` (paper, Sec. V).
+
+use crate::trim::GlidePolar;
+use aosoar_config::TunnelGeometry;
+use aosoar_wind::WindSampler;
+
+/// Updraft minus the still-air sink rate at the local wind speed, m/s (NaN where the local wind is
+/// too slow for any glide, e.g. inside solids or in the separated region).
+pub fn excess_updraft(polar: &GlidePolar, wind: &WindSampler, x: f64, y: f64, z: f64) -> f64 {
+    let v = wind.mean([x, y, z]).velocity;
+    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v[2] - polar.sink_rate(speed)
+}
+
+/// One zero-throttle equilibrium point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equilibrium {
+    pub x_m: f64,
+    pub z_m: f64,
+    /// Local wind speed = the airspeed there, m/s.
+    pub airspeed_mps: f64,
+    /// Vertically stable: the excess updraft falls with height (too high, it sinks back; too
+    /// low, it is lifted).
+    pub stable: bool,
+}
+
+/// Search settings: the window around the ramp's top edge and the grid steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchWindow {
+    pub behind_m: f64,
+    pub ahead_m: f64,
+    pub above_m: f64,
+    pub clearance_m: f64,
+    pub dx_m: f64,
+    pub dz_m: f64,
+}
+
+impl Default for SearchWindow {
+    /// 2.5 m either side of the top edge, up to 2.5 m above it, 5 cm clear of the ramp.
+    fn default() -> Self {
+        Self {
+            behind_m: 2.5,
+            ahead_m: 2.5,
+            above_m: 2.5,
+            clearance_m: 0.05,
+            dx_m: 0.02,
+            dz_m: 0.01,
+        }
+    }
+}
+
+/// All zero crossings of the excess updraft on vertical lines through the window, refined by
+/// bisection to 0.1 mm. The wind sampler must already be set to the conditions of interest.
+pub fn soaring_equilibria(
+    polar: &GlidePolar,
+    wind: &WindSampler,
+    geometry: &TunnelGeometry,
+    slope_deg: f64,
+    window: &SearchWindow,
+) -> Vec<Equilibrium> {
+    let (x_top, z_top) = geometry.ramp_top_edge(slope_deg);
+    let f = |x: f64, z: f64| excess_updraft(polar, wind, x, 0.0, z);
+    let nx = ((window.behind_m + window.ahead_m) / window.dx_m).round() as usize;
+    let mut out = Vec::new();
+    for ix in 0..=nx {
+        let x = x_top - window.behind_m + ix as f64 * window.dx_m;
+        if x >= geometry.ramp_hinge_x_m {
+            break;
+        }
+        let ground = geometry
+            .ramp_surface_z(x, slope_deg)
+            .unwrap_or(if x < x_top { geometry.floor_z() } else { 0.0 });
+        let z0 = ground + window.clearance_m;
+        let z1 = z_top + window.above_m;
+        let nz = ((z1 - z0) / window.dz_m).ceil().max(1.0) as usize;
+        let mut prev = (z0, f(x, z0));
+        for iz in 1..=nz {
+            let z = z0 + iz as f64 * window.dz_m;
+            let e = f(x, z);
+            if prev.1.is_finite() && e.is_finite() && (prev.1 > 0.0) != (e > 0.0) {
+                let (mut lo, mut hi) = (prev.0, z);
+                let sign_lo = prev.1 > 0.0;
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if (f(x, mid) > 0.0) == sign_lo {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo < 1e-4 {
+                        break;
+                    }
+                }
+                let zr = 0.5 * (lo + hi);
+                let v = wind.mean([x, 0.0, zr]).velocity;
+                out.push(Equilibrium {
+                    x_m: x,
+                    z_m: zr,
+                    airspeed_mps: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+                    stable: sign_lo,
+                });
+            }
+            prev = (z, e);
+        }
+    }
+    out
+}
+
+/// Height range (m) at `x` over which |excess updraft| < `tolerance_mps`, within the window:
+/// the thickness of the feasible band (paper, Sec. V: 10-20 cm).
+pub fn band_thickness(
+    polar: &GlidePolar,
+    wind: &WindSampler,
+    geometry: &TunnelGeometry,
+    slope_deg: f64,
+    x: f64,
+    tolerance_mps: f64,
+    window: &SearchWindow,
+) -> f64 {
+    let (_, z_top) = geometry.ramp_top_edge(slope_deg);
+    let ground = geometry
+        .ramp_surface_z(x, slope_deg)
+        .unwrap_or(z_top.min(0.0));
+    let z0 = ground.max(geometry.floor_z()) + window.clearance_m;
+    let dz = 0.002;
+    let n = ((z_top + window.above_m - z0) / dz) as usize;
+    (0..n)
+        .filter(|&i| {
+            let e = excess_updraft(polar, wind, x, 0.0, z0 + i as f64 * dz);
+            e.is_finite() && e.abs() < tolerance_mps
+        })
+        .count() as f64
+        * dz
+}

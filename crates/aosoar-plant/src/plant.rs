@@ -1,0 +1,369 @@
+//! The plant: one 500 Hz tick of the aircraft in the tunnel. Actuators move towards the command,
+//! the wind (mean field plus Dryden turbulence) is sampled at the centre of gravity and held over
+//! the tick, the rigid body is integrated with RK4, the world geometry is checked for contacts,
+//! and the sensors are read. The plant knows no controller: it takes actuator commands and gives
+//! sensor readings.
+
+use crate::actuators::{ActuatorCommand, ActuatorModel, Actuators};
+use crate::aircraft::{mass_model, total_wrench};
+use crate::config::PlantConfig;
+use crate::rigid_body::{RigidBodyState, rk4_step, tunnel_to_ned};
+use crate::sensors::{SensorReadings, SensorTruth, Sensors};
+use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_range};
+use aosoar_geometry::{Obstacle, World};
+use aosoar_wind::{Dryden, WindSampler, WindSource};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use std::sync::Arc;
+
+/// Allowed jet speeds, m/s.
+pub const JET_SPEED_RANGE_MPS: (f64, f64) = (0.0, 30.0);
+
+/// Why a flight ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlightEnd {
+    /// The aircraft touched an obstacle (its name in `Obstacle::name`).
+    Crash(Obstacle),
+    /// It left the jet (above its upper free boundary or beside its side edges).
+    LeftJet,
+    /// It reached the hall's walls or ceiling.
+    LeftHall,
+    /// The state stopped being finite.
+    NonFinite,
+}
+
+impl FlightEnd {
+    pub fn reason(&self) -> String {
+        match self {
+            FlightEnd::Crash(o) => format!("crash: {}", o.name()),
+            FlightEnd::LeftJet => "left the jet".into(),
+            FlightEnd::LeftHall => "left the hall".into(),
+            FlightEnd::NonFinite => "non-finite state".into(),
+        }
+    }
+}
+
+/// Where and how a flight starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialState {
+    pub body: RigidBodyState,
+    pub actuators: Actuators,
+}
+
+/// What the wind did at the aircraft on the last tick (truth, for logs and tests).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WindAtAircraft {
+    pub mean_t: Vector3<f64>,
+    pub gust_t: Vector3<f64>,
+    pub turbulence_intensity: f64,
+}
+
+pub struct Plant {
+    config: Arc<PlantConfig>,
+    mass: crate::rigid_body::MassModel,
+    actuator_model: ActuatorModel,
+    wind: WindSampler,
+    turbulence: Dryden,
+    turbulence_enabled: bool,
+    world: World,
+    sensors: Sensors,
+    state: RigidBodyState,
+    actuators: Actuators,
+    time_s: f64,
+    jet_speed_mps: f64,
+    slope_deg: f64,
+    wind_at_aircraft: WindAtAircraft,
+    readings: SensorReadings,
+    ended: Option<FlightEnd>,
+    dt_s: f64,
+}
+
+/// Rotation of the air as the aircraft feels it, body axes (Etkin & Reid, "Dynamics of Flight",
+/// sec. 7.4): p = dw/dy, q = -dw/dx, r = dv/dx of the wind's body-axis components.
+fn air_rotation_b(gradient_t: &[[f64; 3]; 3], r_tb: &Matrix3<f64>) -> Vector3<f64> {
+    let g_t = Matrix3::from_fn(|i, j| gradient_t[i][j]);
+    let g_b = r_tb.transpose() * g_t * r_tb;
+    Vector3::new(g_b[(2, 1)], -g_b[(2, 0)], g_b[(1, 0)])
+}
+
+impl Plant {
+    /// A plant at rest at `initial`; `seed` drives the turbulence and the sensors.
+    pub fn new(
+        config: Arc<PlantConfig>,
+        wind: &WindSource,
+        initial: InitialState,
+        jet_speed_mps: f64,
+        slope_deg: f64,
+        seed: u64,
+    ) -> Result<Self, ConfigError> {
+        check_conditions(jet_speed_mps, slope_deg)?;
+        let dt_s = config.dt_s();
+        let a = &config.aircraft;
+        let world = World::new(&config.tunnel, &a.collider, slope_deg)?;
+        let mut plant = Self {
+            mass: mass_model(a, config.simulation.gravity_mps2),
+            actuator_model: ActuatorModel::new(&a.actuators, dt_s),
+            wind: wind.sampler(),
+            turbulence: Dryden::new(seed, &config.wind.turbulence, dt_s, a.geometry.span_m),
+            turbulence_enabled: true,
+            world,
+            sensors: Sensors::new(&a.sensors, seed),
+            state: initial.body,
+            actuators: initial.actuators,
+            time_s: 0.0,
+            jet_speed_mps,
+            slope_deg,
+            wind_at_aircraft: WindAtAircraft::default(),
+            readings: SensorReadings {
+                gyro_rad_s: Vector3::zeros(),
+                accel_mps2: Vector3::zeros(),
+                airspeed_mps: 0.0,
+                mocap_position_m: initial.body.position_t,
+                mocap_attitude: initial.body.attitude_nb,
+                mocap_time_s: 0.0,
+            },
+            ended: None,
+            dt_s,
+            config,
+        };
+        plant.reset(initial, jet_speed_mps, slope_deg, seed)?;
+        Ok(plant)
+    }
+
+    /// Start a new flight (same configuration and wind source).
+    pub fn reset(
+        &mut self,
+        initial: InitialState,
+        jet_speed_mps: f64,
+        slope_deg: f64,
+        seed: u64,
+    ) -> Result<(), ConfigError> {
+        check_conditions(jet_speed_mps, slope_deg)?;
+        if !initial.body.is_finite() {
+            return Err(ConfigError::new("initial_state", "must be finite"));
+        }
+        self.state = initial.body;
+        self.actuators = initial.actuators;
+        self.time_s = 0.0;
+        self.ended = None;
+        self.turbulence.reset(seed);
+        self.sensors.reset(
+            // A different stream from the turbulence's, from the same seed.
+            seed ^ 0x9E37_79B9_7F4A_7C15,
+            0.0,
+            &initial.body.position_t,
+            &initial.body.attitude_nb,
+        );
+        self.set_conditions(jet_speed_mps, slope_deg)?;
+        self.world.reset_cache();
+        let air = self.sample_wind();
+        self.readings = self.read_sensors(&air);
+        Ok(())
+    }
+
+    /// Change the jet speed (m/s) and the ramp's slope (deg), e.g. from a schedule.
+    pub fn set_conditions(
+        &mut self,
+        jet_speed_mps: f64,
+        slope_deg: f64,
+    ) -> Result<(), ConfigError> {
+        check_conditions(jet_speed_mps, slope_deg)?;
+        if slope_deg != self.world.slope_deg() {
+            self.world.set_slope(slope_deg)?;
+        }
+        self.jet_speed_mps = jet_speed_mps;
+        self.slope_deg = slope_deg;
+        self.wind.set_conditions(jet_speed_mps, slope_deg);
+        Ok(())
+    }
+
+    /// Turbulence on (default) or off (mean wind only).
+    pub fn set_turbulence(&mut self, enabled: bool) {
+        self.turbulence_enabled = enabled;
+    }
+
+    /// The air at the aircraft for this tick: mean wind plus gust (tunnel frame) and the air's
+    /// rotation (body frame) from the mean field's gradient plus the rotary gusts.
+    fn sample_wind(&mut self) -> AirAtAircraft {
+        let p = self.state.position_t;
+        let pos = [p.x, p.y, p.z];
+        let mean = self.wind.mean(pos);
+        let ti = self.wind.turbulence_intensity(pos);
+        let mean_t = Vector3::from(mean.velocity);
+        let r_tb = self.state.rotation_tb();
+        let mut rotation_b = air_rotation_b(&mean.gradient, &r_tb);
+        let mut gust_t = Vector3::zeros();
+        if self.turbulence_enabled && self.jet_speed_mps > 0.0 {
+            let airspeed = (mean_t - self.state.velocity_t).norm();
+            let g = self.turbulence.step(airspeed, ti * self.jet_speed_mps);
+            // Dryden gusts are body-axis components (MIL-F-8785C).
+            gust_t = r_tb * Vector3::from(g.velocity);
+            rotation_b += Vector3::from(g.rotation);
+        }
+        self.wind_at_aircraft = WindAtAircraft {
+            mean_t,
+            gust_t,
+            turbulence_intensity: ti,
+        };
+        AirAtAircraft {
+            velocity_t: mean_t + gust_t,
+            rotation_b,
+        }
+    }
+
+    fn wrench(&self, s: &RigidBodyState, air: &AirAtAircraft) -> crate::aero::Wrench {
+        let v_air_t = s.velocity_t - air.velocity_t;
+        let v_air_b = s
+            .attitude_nb
+            .inverse_transform_vector(&tunnel_to_ned(&v_air_t));
+        let omega_air_b = s.omega_b - air.rotation_b;
+        total_wrench(
+            &self.config.aircraft,
+            self.config.simulation.air_density_kgm3,
+            &v_air_b,
+            &omega_air_b,
+            &self.actuators,
+        )
+    }
+
+    fn read_sensors(&mut self, air: &AirAtAircraft) -> SensorReadings {
+        let s = self.state;
+        let w = self.wrench(&s, air);
+        let specific_force_b = w.force / self.mass.mass_kg;
+        let v_air_b = s
+            .attitude_nb
+            .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - air.velocity_t)));
+        self.sensors.read(&SensorTruth {
+            time_s: self.time_s,
+            omega_b: &s.omega_b,
+            specific_force_b: &specific_force_b,
+            axial_airspeed_mps: v_air_b.x,
+            position_t: &s.position_t,
+            attitude_nb: &s.attitude_nb,
+        })
+    }
+
+    /// One tick: actuators, wind, dynamics, geometry, sensors. Returns why the flight ended, if
+    /// it did (then further steps change nothing).
+    pub fn step(&mut self, command: &ActuatorCommand) -> Option<FlightEnd> {
+        if self.ended.is_some() {
+            return self.ended;
+        }
+        self.actuator_model.step(&mut self.actuators, command);
+        let air = self.sample_wind();
+        let mass = self.mass;
+        let next = rk4_step(&self.state, self.dt_s, |s| {
+            let w = self.wrench(s, &air);
+            mass.derivative(s, &w.force, &w.moment)
+        });
+        self.state = next;
+        self.time_s += self.dt_s;
+        self.ended = self.check_end();
+        if self.ended.is_none() {
+            self.readings = self.read_sensors(&air);
+        }
+        self.ended
+    }
+
+    fn check_end(&mut self) -> Option<FlightEnd> {
+        let s = &self.state;
+        if !s.is_finite() {
+            return Some(FlightEnd::NonFinite);
+        }
+        let r = s.rotation_tb();
+        let rot = [
+            [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+            [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+            [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+        ];
+        let p = s.position_t;
+        if let Some(contact) = self.world.check([p.x, p.y, p.z], rot) {
+            return Some(match contact.obstacle {
+                Obstacle::HallWall | Obstacle::HallCeiling => FlightEnd::LeftHall,
+                o => FlightEnd::Crash(o),
+            });
+        }
+        let half_width = 0.5 * self.config.tunnel.nozzle_width_m;
+        if p.y.abs() > half_width || p.z > self.wind.jet_upper_edge_z(p.x) {
+            return Some(FlightEnd::LeftJet);
+        }
+        None
+    }
+
+    pub fn state(&self) -> &RigidBodyState {
+        &self.state
+    }
+    pub fn actuators(&self) -> &Actuators {
+        &self.actuators
+    }
+    pub fn readings(&self) -> &SensorReadings {
+        &self.readings
+    }
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    pub fn jet_speed_mps(&self) -> f64 {
+        self.jet_speed_mps
+    }
+    pub fn slope_deg(&self) -> f64 {
+        self.slope_deg
+    }
+    pub fn ended(&self) -> Option<FlightEnd> {
+        self.ended
+    }
+    pub fn wind_at_aircraft(&self) -> &WindAtAircraft {
+        &self.wind_at_aircraft
+    }
+    pub fn config(&self) -> &Arc<PlantConfig> {
+        &self.config
+    }
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+    /// True airspeed, m/s.
+    pub fn airspeed_mps(&self) -> f64 {
+        (self.state.velocity_t - self.wind_at_aircraft.mean_t - self.wind_at_aircraft.gust_t).norm()
+    }
+}
+
+/// The air at the aircraft, held over one tick.
+#[derive(Debug, Clone, Copy)]
+struct AirAtAircraft {
+    velocity_t: Vector3<f64>,
+    rotation_b: Vector3<f64>,
+}
+
+/// Jet speed within range and slope within 0-45 deg.
+pub fn check_conditions(jet_speed_mps: f64, slope_deg: f64) -> Result<(), ConfigError> {
+    check_range(
+        "jet_speed_mps",
+        jet_speed_mps,
+        JET_SPEED_RANGE_MPS.0,
+        JET_SPEED_RANGE_MPS.1,
+    )?;
+    check_range("slope_deg", slope_deg, SLOPE_RANGE_DEG.0, SLOPE_RANGE_DEG.1)
+}
+
+/// A wings-level pose facing the wind at `position_t` with ground velocity zero and the given
+/// pitch (rad), actuators at rest with the given elevator (rad) and throttle (0..1).
+pub fn hover_start(
+    position_t: Vector3<f64>,
+    pitch_rad: f64,
+    elevator_rad: f64,
+    throttle: f64,
+) -> InitialState {
+    InitialState {
+        body: RigidBodyState {
+            position_t,
+            velocity_t: Vector3::zeros(),
+            attitude_nb: UnitQuaternion::from_euler_angles(0.0, pitch_rad, 0.0),
+            omega_b: Vector3::zeros(),
+        },
+        actuators: Actuators {
+            surfaces: crate::aero::Surfaces {
+                elevator: elevator_rad,
+                ..Default::default()
+            },
+            throttle,
+        },
+    }
+}

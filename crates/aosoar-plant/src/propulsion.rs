@@ -1,0 +1,104 @@
+//! The 8.5x4 in fixed-pitch propeller on its motor: thrust and torque against throttle and
+//! airspeed, and the windmilling drag of the idle rotor (paper, Sec. III-C: the sink rate rises
+//! sharply near 9.8 m/s because the non-folding propeller starts windmilling). The idle rotor's
+//! windmilling drag is `1/2 rho V^2 (pi D^2/4) cd_windmill` above the onset airspeed.
+//!
+//! Thrust `T = rho n^2 D^4 C_T(J)`, torque `Q = rho n^2 D^5 C_Q(J)`, advance ratio `J = V/(n D)`
+//! (McCormick, "Aerodynamics, Aeronautics and Flight Mechanics", ch. 6). The thrust line is the
+//! body x axis through the centre of gravity.
+
+use crate::config::PropulsionParams;
+
+/// Smooth 0 -> 1 step of the windmilling onset (tanh, centred on the onset airspeed).
+pub fn windmill_onset(p: &PropulsionParams, airspeed_mps: f64) -> f64 {
+    0.5 * (1.0 + ((airspeed_mps - p.windmill_onset_mps) / p.windmill_onset_width_mps).tanh())
+}
+
+/// Propeller force along body x (N, negative = drag) and its reaction torque about body x (N m)
+/// for the motor's current throttle fraction (0..1) and the axial airspeed (m/s).
+pub fn propeller(
+    p: &PropulsionParams,
+    rho: f64,
+    throttle: f64,
+    axial_airspeed_mps: f64,
+) -> (f64, f64) {
+    let d = p.diameter_m;
+    let v = axial_airspeed_mps.max(0.0);
+    let n = throttle.clamp(0.0, 1.0) * p.max_rev_per_s;
+
+    // Driven thrust: the C_T(J) curve down to zero thrust; beyond it the ESC freewheels.
+    let (mut thrust, mut torque) = (0.0, 0.0);
+    if n > 0.0 {
+        let j = v / (n * d);
+        let shape = 1.0 - (j / p.j_zero_thrust).powi(2);
+        if shape > 0.0 {
+            let n2 = rho * n * n;
+            thrust = n2 * d.powi(4) * p.ct0 * shape;
+            torque = n2 * d.powi(5) * p.cq0 * shape;
+        }
+    }
+
+    // Windmilling drag of the idle rotor, fading out as the motor drives the rotor up to the
+    // zero-thrust speed n_0 = V / (J_0 D), where the driven thrust takes over: the force is then
+    // continuous and monotone in throttle, with no dead band between windmilling and thrust.
+    let onset = windmill_onset(p, v);
+    if onset > 0.0 && v > 0.0 {
+        let n_zero_thrust = v / (p.j_zero_thrust * d);
+        let unloaded = (1.0 - n / n_zero_thrust).max(0.0);
+        let disk_area = std::f64::consts::PI * d * d / 4.0;
+        thrust -= onset * 0.5 * rho * v * v * disk_area * p.cd_windmill * unloaded * unloaded;
+    }
+    (thrust, torque)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::PlantConfig;
+
+    fn p() -> PropulsionParams {
+        PlantConfig::default_config().aircraft.propulsion
+    }
+
+    #[test]
+    fn thrust_grows_with_throttle_and_falls_with_airspeed() {
+        let p = p();
+        let mut last = f64::MIN;
+        for i in 0..=20 {
+            let (t, _) = propeller(&p, 1.225, i as f64 / 20.0, 8.5);
+            assert!(t >= last - 1e-12, "monotone in throttle");
+            last = t;
+        }
+        let (t1, _) = propeller(&p, 1.225, 0.6, 5.0);
+        let (t2, _) = propeller(&p, 1.225, 0.6, 9.0);
+        assert!(t1 > t2);
+    }
+
+    #[test]
+    fn zero_thrust_at_the_zero_thrust_advance_ratio() {
+        let p = p();
+        let throttle = 0.5;
+        let v = p.j_zero_thrust * throttle * p.max_rev_per_s * p.diameter_m;
+        let (t, q) = propeller(&p, 1.225, throttle, v * 0.999_999);
+        assert!(t.abs() < 1e-3 && q.abs() < 1e-3, "{t} {q}");
+    }
+
+    #[test]
+    fn windmilling_drag_switches_on_near_the_onset() {
+        let p = p();
+        let (below, _) = propeller(
+            &p,
+            1.225,
+            0.0,
+            p.windmill_onset_mps - 5.0 * p.windmill_onset_width_mps,
+        );
+        let (above, _) = propeller(
+            &p,
+            1.225,
+            0.0,
+            p.windmill_onset_mps + 5.0 * p.windmill_onset_width_mps,
+        );
+        assert!(below.abs() < 1e-3 * above.abs());
+        assert!(above < 0.0);
+    }
+}

@@ -1,0 +1,320 @@
+//! Physics tests of the plant against the paper (../shared/seed/aosoar-paper.tex) and against
+//! physics. Tolerances are the issue's (from the paper) or follow from the numerics.
+
+use aosoar_plant::actuators::ActuatorCommand;
+use aosoar_plant::aero::Surfaces;
+use aosoar_plant::config::PlantConfig;
+use aosoar_plant::equilibria::{SearchWindow, band_thickness, soaring_equilibria};
+use aosoar_plant::plant::{FlightEnd, Plant, hover_start};
+use aosoar_plant::trim::{GlidePolar, glide, powered};
+use aosoar_plant::{Obstacle, WindSource};
+use aosoar_wind::BuiltinWind;
+use nalgebra::{UnitQuaternion, Vector3};
+use std::sync::{Arc, OnceLock};
+
+fn cfg() -> Arc<PlantConfig> {
+    static C: OnceLock<Arc<PlantConfig>> = OnceLock::new();
+    C.get_or_init(|| Arc::new(PlantConfig::default_config()))
+        .clone()
+}
+
+fn wind() -> WindSource {
+    static W: OnceLock<WindSource> = OnceLock::new();
+    W.get_or_init(|| {
+        let c = cfg();
+        WindSource::Builtin(Arc::new(
+            BuiltinWind::new(c.tunnel.clone(), c.wind.clone()).unwrap(),
+        ))
+    })
+    .clone()
+}
+
+fn polar() -> &'static GlidePolar {
+    static P: OnceLock<GlidePolar> = OnceLock::new();
+    P.get_or_init(|| GlidePolar::standard(&cfg()))
+}
+
+#[test]
+fn glide_polar_minimum_sink_near_9_1_mps() {
+    let (v, s) = polar().minimum_sink();
+    println!("minimum sink {s:.3} m/s at {v:.3} m/s");
+    assert!(
+        (v - 9.1).abs() <= 0.2,
+        "paper: minimum sink near 9.1 m/s, got {v}"
+    );
+}
+
+#[test]
+fn windmilling_raises_the_sink_rate_past_9_8_mps() {
+    let (_, s_min) = polar().minimum_sink();
+    let s = polar().sink_rate(10.3);
+    println!("sink at 10.3 m/s: {s:.3} (min {s_min:.3})");
+    assert!(
+        s >= 1.3 * s_min,
+        "sink at 10.3 m/s must be >= 30 % above the minimum"
+    );
+}
+
+#[test]
+fn bare_jet_hold_needs_38_percent_throttle() {
+    let t = powered(&cfg(), 8.5, 0.0).unwrap();
+    println!(
+        "bare jet 8.5 m/s trim: throttle {:.2} %, pitch {:.2} deg",
+        100.0 * t.throttle,
+        t.pitch_rad.to_degrees()
+    );
+    assert!((100.0 * t.throttle - 38.0).abs() <= 4.0);
+}
+
+/// The trim is an equilibrium of the simulated dynamics too: started at the bare-jet trim in the
+/// jet's core (no turbulence), the aircraft's acceleration is ~0 and it stays put for a while.
+#[test]
+fn bare_jet_trim_is_an_equilibrium_of_the_simulation() {
+    let c = cfg();
+    let t = powered(&c, 8.5, 0.0).unwrap();
+    let start = Vector3::new(-1.0, 0.0, 1.6);
+    let init = hover_start(start, t.pitch_rad, t.elevator_rad, t.throttle);
+    let mut plant = Plant::new(c.clone(), &wind(), init, 8.5, 0.0, 1).unwrap();
+    plant.set_turbulence(false);
+    let u = plant.wind_at_aircraft().mean_t;
+    assert!((u.x + 8.5).abs() < 0.1, "jet core speed {u}");
+    let cmd = ActuatorCommand {
+        surfaces: Surfaces {
+            elevator: t.elevator_rad,
+            ..Default::default()
+        },
+        throttle: t.throttle,
+    };
+    for _ in 0..100 {
+        assert_eq!(plant.step(&cmd), None);
+    }
+    // 0.2 s at trim: drift stays within what the small residual wind non-uniformity explains.
+    let s = plant.state();
+    println!(
+        "after 0.2 s: dx {:.4} dz {:.4} m, v {:?}",
+        s.position_t.x - start.x,
+        s.position_t.z - start.z,
+        s.velocity_t
+    );
+    assert!(s.velocity_t.norm() < 0.05, "velocity {:?}", s.velocity_t);
+}
+
+/// Energy: in a steady power-off glide in still air the total energy falls at the drag's power,
+/// W * sink rate (what the trim says).
+#[test]
+fn glide_loses_energy_at_the_rate_the_polar_says() {
+    let c = cfg();
+    let v = 9.5;
+    let t = glide(&c, v).unwrap();
+    let mut init = hover_start(
+        Vector3::new(-11.0, 0.0, 3.5),
+        t.pitch_rad,
+        t.elevator_rad,
+        0.0,
+    );
+    let gamma = t.gamma_rad;
+    init.body.velocity_t = Vector3::new(v * gamma.cos(), 0.0, v * gamma.sin());
+    let mut plant = Plant::new(c.clone(), &wind(), init, 0.0, 20.0, 2).unwrap();
+    plant.set_turbulence(false);
+    let cmd = ActuatorCommand {
+        surfaces: Surfaces {
+            elevator: t.elevator_rad,
+            ..Default::default()
+        },
+        throttle: 0.0,
+    };
+    let m = c.aircraft.mass.mass_kg;
+    let g = c.simulation.gravity_mps2;
+    let energy = |p: &Plant| {
+        let s = p.state();
+        0.5 * m * s.velocity_t.norm_squared() + m * g * s.position_t.z
+    };
+    let e0 = energy(&plant);
+    for _ in 0..250 {
+        assert_eq!(plant.step(&cmd), None);
+    }
+    let rate = (energy(&plant) - e0) / 0.5;
+    let expected = -m * g * t.sink_rate_mps;
+    println!("dE/dt {rate:.4} W, expected {expected:.4} W");
+    assert!((rate - expected).abs() < 0.01 * expected.abs());
+}
+
+fn stable_points(jet: f64, slope: f64) -> Vec<(f64, f64)> {
+    let c = cfg();
+    let mut s = wind().sampler();
+    s.set_conditions(jet, slope);
+    let (x_top, z_top) = c.tunnel.ramp_top_edge(slope);
+    soaring_equilibria(polar(), &s, &c.tunnel, slope, &SearchWindow::default())
+        .into_iter()
+        .filter(|e| e.stable)
+        .map(|e| (e.x_m - x_top, e.z_m - z_top))
+        .filter(|(dx, dz)| *dx >= -1.0 && *dx <= 1.5 && *dz >= 0.0 && *dz <= 1.5)
+        .collect()
+}
+
+/// Issue #2 / paper Sec. V: at 8.5 m/s and 23.2 deg the zero-throttle equilibria lie near the top
+/// edge, in a band 5-30 cm tall (paper: 10-20 cm) where |excess updraft| < 0.1 m/s.
+#[test]
+fn equilibria_lie_near_the_top_edge_in_a_thin_band() {
+    let c = cfg();
+    let pts = stable_points(8.5, 23.2);
+    assert!(
+        pts.len() >= 10,
+        "stable equilibria near the top edge: {}",
+        pts.len()
+    );
+    let mut s = wind().sampler();
+    s.set_conditions(8.5, 23.2);
+    let (x_top, _) = c.tunnel.ramp_top_edge(23.2);
+    for dx in [0.3, 0.5, 0.8] {
+        if !pts.iter().any(|p| (p.0 - dx).abs() < 0.011) {
+            continue;
+        }
+        let band = band_thickness(
+            polar(),
+            &s,
+            &c.tunnel,
+            23.2,
+            x_top + dx,
+            0.1,
+            &SearchWindow::default(),
+        );
+        println!("band at {dx:+.1} m from the edge: {:.1} cm", 100.0 * band);
+        assert!((0.05..=0.30).contains(&band), "band {band} m at {dx}");
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Paper Sec. V: more wind, the soaring spot lower.
+#[test]
+fn faster_jet_moves_the_band_down() {
+    let at = |jet: f64| {
+        let p = stable_points(jet, 23.2);
+        mean(
+            &p.iter()
+                .filter(|(dx, _)| dx.abs() <= 0.5)
+                .map(|p| p.1)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (z85, z98) = (at(8.5), at(9.8));
+    println!("band height over the edge: {z85:.3} m at 8.5, {z98:.3} m at 9.8 m/s");
+    assert!(z98 < z85);
+}
+
+/// Paper Sec. IV-B and V say the soaring spot moved forward (upstream) as the slope grew. What the
+/// model gives (and the shared CFD fields with this polar give too, docs/physics.md) is a band that
+/// rises with the slope: more deflection, so the flow angle that matches the glide angle lies
+/// higher. This test pins that behaviour; the paper's "forward" is not reproduced (see the notes).
+#[test]
+fn steeper_slope_raises_the_band() {
+    let at = |slope: f64| {
+        let p = stable_points(8.5, slope);
+        mean(
+            &p.iter()
+                .filter(|(dx, _)| (0.3..=0.8).contains(dx))
+                .map(|p| p.1)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (z1, z2) = (at(22.1), at(25.2));
+    println!(
+        "band height 0.3-0.8 m ahead of the edge: {z1:.3} m at 22.1 deg, {z2:.3} m at 25.2 deg"
+    );
+    assert!(z2 > z1);
+}
+
+#[test]
+fn same_seed_same_flight_bit_for_bit() {
+    let c = cfg();
+    let t = powered(&c, 8.5, 0.0).unwrap();
+    let run = |seed: u64| {
+        let init = hover_start(
+            Vector3::new(-1.0, 0.0, 1.6),
+            t.pitch_rad,
+            t.elevator_rad,
+            t.throttle,
+        );
+        let mut p = Plant::new(c.clone(), &wind(), init, 8.5, 0.0, seed).unwrap();
+        let cmd = ActuatorCommand {
+            throttle: t.throttle,
+            surfaces: Surfaces {
+                elevator: t.elevator_rad,
+                ..Default::default()
+            },
+        };
+        let mut trace = Vec::new();
+        for _ in 0..200 {
+            p.step(&cmd);
+            let s = p.state();
+            trace.push((
+                s.position_t,
+                s.attitude_nb,
+                p.readings().gyro_rad_s,
+                p.readings().airspeed_mps,
+            ));
+        }
+        trace
+    };
+    let a = run(11);
+    let b = run(11);
+    assert!(
+        a.iter()
+            .zip(&b)
+            .all(|(x, y)| x.0 == y.0 && x.1 == y.1 && x.2 == y.2 && x.3.to_bits() == y.3.to_bits())
+    );
+    assert_ne!(a.last().unwrap().0, run(12).last().unwrap().0);
+}
+
+#[test]
+fn flying_into_the_ramp_is_a_crash_named_ramp() {
+    let c = cfg();
+    let (x_top, z_top) = c.tunnel.ramp_top_edge(23.2);
+    // Wings level 0.3 m above the slope halfway down, diving at 3 m/s.
+    let x = 0.5 * x_top;
+    let mut init = hover_start(Vector3::new(x, 0.0, 0.5 * z_top + 0.3), 0.0, 0.0, 0.0);
+    init.body.velocity_t = Vector3::new(0.0, 0.0, -3.0);
+    let mut p = Plant::new(c, &wind(), init, 8.5, 23.2, 3).unwrap();
+    let end = (0..500).find_map(|_| p.step(&ActuatorCommand::default()));
+    assert_eq!(end, Some(FlightEnd::Crash(Obstacle::Ramp)));
+    assert_eq!(end.unwrap().reason(), "crash: ramp");
+}
+
+#[test]
+fn non_finite_state_ends_the_flight_with_its_reason() {
+    let c = cfg();
+    let mut init = hover_start(Vector3::new(-1.0, 0.0, 1.6), 0.0, 0.0, 0.0);
+    init.body.omega_b = Vector3::new(1e160, 0.0, 0.0);
+    let mut p = Plant::new(c, &wind(), init, 8.5, 23.2, 4).unwrap();
+    let end = (0..10).find_map(|_| p.step(&ActuatorCommand::default()));
+    assert_eq!(end, Some(FlightEnd::NonFinite));
+    // It stays ended and the state it reports is the last one.
+    assert_eq!(
+        p.step(&ActuatorCommand::default()),
+        Some(FlightEnd::NonFinite)
+    );
+}
+
+#[test]
+fn flying_out_of_the_top_of_the_jet_is_left_jet() {
+    let c = cfg();
+    let mut init = hover_start(Vector3::new(-1.0, 0.0, 2.6), 0.0, 0.0, 0.0);
+    init.body.velocity_t = Vector3::new(0.0, 0.0, 5.0);
+    init.body.attitude_nb = UnitQuaternion::identity();
+    let mut p = Plant::new(c, &wind(), init, 8.5, 23.2, 5).unwrap();
+    p.set_turbulence(false);
+    let end = (0..1000).find_map(|_| p.step(&ActuatorCommand::default()));
+    assert_eq!(end, Some(FlightEnd::LeftJet));
+}
+
+#[test]
+fn invalid_conditions_are_rejected_with_key_and_range() {
+    let c = cfg();
+    let init = hover_start(Vector3::new(-1.0, 0.0, 1.6), 0.0, 0.0, 0.0);
+    let e = Plant::new(c, &wind(), init, 8.5, 50.0, 0).err().unwrap();
+    assert_eq!(e.key, "slope_deg");
+    assert!(e.to_string().contains("[0, 45]"));
+}
