@@ -1,0 +1,175 @@
+"""The plant's research API: glide polar, wind field, ramp geometry and soaring equilibria.
+
+Everything is vectorised over numpy arrays (inputs broadcast against each other) and computed
+in Rust with the full 6-DOF aircraft model and the built-in (or a gridded CSV) wind field.
+
+Frame: the tunnel frame (see :mod:`aosoar_env`): x upstream, z up, origin at the nozzle's lower
+lip on the jet's centre line. The wind's x component ``u`` is therefore negative in the jet.
+
+``config`` arguments take a folder with any of ``aircraft.toml``, ``tunnel.toml``, ``wind.toml``,
+``simulation.toml``; files missing from it fall back to the repository's ``configs/``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core
+
+__all__ = [
+    "Equilibria",
+    "check_config",
+    "excess_updraft",
+    "ramp_top_edge",
+    "sink_rate",
+    "soaring_equilibria",
+    "trim",
+    "turbulence_intensity",
+    "wind",
+]
+
+PathLike = str | os.PathLike
+
+
+def _config(config: PathLike | None) -> str | None:
+    return None if config is None else os.fspath(config)
+
+
+def _model(model: str | os.PathLike) -> str:
+    model = os.fspath(model)
+    if model != "builtin" and not os.path.isfile(model):
+        raise ValueError(f"model: {model!r} is neither 'builtin' nor an existing CSV file")
+    return model
+
+
+def _arrays(*values):
+    arrays = np.broadcast_arrays(*[np.asarray(v, dtype=np.float64) for v in values])
+    return [np.array(a, dtype=np.float64, order="C") for a in arrays]
+
+
+def _out(a: np.ndarray):
+    """numpy's convention: a 0-d result comes back as a numpy scalar."""
+    return a[()]
+
+
+def sink_rate(airspeed, config: PathLike | None = None) -> np.ndarray:
+    """Still-air sink rate (m/s, positive down), power off, at ``airspeed`` (m/s).
+
+    From the full model's trimmed glide (not a separate formula); NaN below stall.
+    """
+    (v,) = _arrays(airspeed)
+    return _out(_core.sink_rate(v, _config(config)))
+
+
+def wind(
+    x,
+    z,
+    *,
+    wind_speed: float,
+    slope_deg: float,
+    y=0.0,
+    model: str | os.PathLike = "builtin",
+    csv_jet_speed: float | None = None,
+    config: PathLike | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean wind ``(u, w)`` in m/s at tunnel-frame points, for a jet speed (m/s) and ramp slope.
+
+    ``model`` is ``"builtin"`` (the physics-based field) or the path of a CSV with columns
+    ``x,z,v_x,v_z[,v_mag]`` like the shared CFD files, scaled with ``wind_speed`` from the speed it
+    was computed at (``csv_jet_speed``; by default read from a name ending in ``_<speed>.csv``).
+    """
+    xa, ya, za = _arrays(x, y, z)
+    u, _v, w = _core.wind(
+        xa, ya, za, float(wind_speed), float(slope_deg), _model(model), csv_jet_speed,
+        _config(config),
+    )
+    return _out(u), _out(w)
+
+
+def turbulence_intensity(
+    x, z, *, wind_speed: float, slope_deg: float, y=0.0, config: PathLike | None = None
+) -> np.ndarray:
+    """Turbulence intensity (sigma / jet speed) of the built-in model at tunnel-frame points."""
+    xa, ya, za = _arrays(x, y, z)
+    return _out(
+        _core.turbulence_intensity(xa, ya, za, float(wind_speed), float(slope_deg), _config(config))
+    )
+
+
+def ramp_top_edge(slope_deg: float, config: PathLike | None = None) -> tuple[float, float]:
+    """``(x, z)`` of the ramp's top edge in the tunnel frame, m."""
+    return _core.ramp_top_edge(float(slope_deg), _config(config))
+
+
+def excess_updraft(
+    x,
+    z,
+    *,
+    wind_speed: float,
+    slope_deg: float,
+    model: str | os.PathLike = "builtin",
+    csv_jet_speed: float | None = None,
+    config: PathLike | None = None,
+) -> np.ndarray:
+    """Updraft minus the sink rate at the local airspeed, m/s (paper, Sec. V).
+
+    Zero where the aircraft can hold its position at zero throttle; NaN where the local wind is
+    too slow for any glide (solids, the separated region behind the crest).
+    """
+    xa, za = _arrays(x, z)
+    return _out(
+        _core.excess_updraft(
+            xa, za, float(wind_speed), float(slope_deg), _model(model), csv_jet_speed,
+            _config(config),
+        )
+    )
+
+
+@dataclass(frozen=True)
+class Equilibria:
+    """Zero-throttle equilibrium points (tunnel frame, m) found on vertical lines every ``dx``.
+
+    ``stable`` marks points where the excess updraft falls with height (vertically stable).
+    """
+
+    x: np.ndarray
+    z: np.ndarray
+    airspeed: np.ndarray
+    stable: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+
+def soaring_equilibria(
+    *,
+    wind_speed: float,
+    slope_deg: float,
+    dx: float = 0.02,
+    model: str | os.PathLike = "builtin",
+    csv_jet_speed: float | None = None,
+    config: PathLike | None = None,
+) -> Equilibria:
+    """The zero-throttle soaring equilibria of given conditions: the zero set of the excess
+    updraft within 2.5 m of the ramp's top edge (a trim of the full model at each point)."""
+    d = _core.soaring_equilibria(
+        float(wind_speed), float(slope_deg), float(dx), _model(model), csv_jet_speed,
+        _config(config),
+    )
+    return Equilibria(d["x"], d["z"], d["airspeed"], d["stable"])
+
+
+def trim(airspeed: float, gamma_deg: float | None = None, config: PathLike | None = None) -> dict:
+    """Trim of the full model at ``airspeed`` (m/s): the power-off glide when ``gamma_deg`` is
+    None, else flight on that air-relative flight path with the throttle free (``gamma_deg=0``:
+    level flight, e.g. holding position in the bare jet). Keys: airspeed, alpha_deg, pitch_deg,
+    elevator_deg, throttle_pct, gamma_deg, sink_rate."""
+    return _core.trim(float(airspeed), gamma_deg, _config(config))
+
+
+def check_config(config: PathLike) -> None:
+    """Load and validate a configuration folder; raises ValueError naming file, key and range."""
+    _core.check_config(os.fspath(config))

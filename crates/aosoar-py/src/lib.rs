@@ -1,0 +1,365 @@
+//! `aosoar_env._core`: conversions only. Every function takes numpy arrays or Python scalars,
+//! calls into the Rust crates with the GIL released, and returns numpy arrays. Errors of the
+//! crates (invalid configuration, bad input) become `ValueError`s with their message.
+
+use aosoar_plant::config::{ConfigPaths, PlantConfig};
+use aosoar_plant::equilibria::{self, SearchWindow};
+use aosoar_plant::trim::{self as trimming, GlidePolar};
+use aosoar_wind::{BuiltinWind, GriddedWind, WindSource};
+use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Configuration, wind source and glide polar for one configuration folder (None = built in).
+struct Context {
+    config: Arc<PlantConfig>,
+    builtin: WindSource,
+    polar: GlidePolar,
+    gridded: Mutex<HashMap<(PathBuf, u64), WindSource>>,
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A configuration folder as the cache knows it: its path and its files' modification times, so
+/// that editing a file gives a fresh context.
+type ContextKey = Option<(PathBuf, Vec<Option<std::time::SystemTime>>)>;
+
+fn context_key(config_dir: &Option<PathBuf>) -> ContextKey {
+    config_dir.as_ref().map(|dir| {
+        let stamps = [
+            "aircraft.toml",
+            "tunnel.toml",
+            "wind.toml",
+            "simulation.toml",
+        ]
+        .iter()
+        .map(|f| {
+            std::fs::metadata(dir.join(f))
+                .and_then(|m| m.modified())
+                .ok()
+        })
+        .collect();
+        (dir.clone(), stamps)
+    })
+}
+
+fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
+    static CACHE: OnceLock<Mutex<HashMap<ContextKey, Arc<Context>>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    let key = context_key(&config_dir);
+    if let Some(c) = cache.lock().expect("context cache").get(&key) {
+        return Ok(c.clone());
+    }
+    let paths = match &config_dir {
+        None => ConfigPaths::default(),
+        Some(dir) => {
+            if !dir.is_dir() {
+                return Err(value_error(format!(
+                    "config: {} is not a folder of TOML files",
+                    dir.display()
+                )));
+            }
+            ConfigPaths::from_dir(dir)
+        }
+    };
+    let config = Arc::new(PlantConfig::load(&paths).map_err(value_error)?);
+    let builtin = WindSource::Builtin(Arc::new(
+        BuiltinWind::new(config.tunnel.clone(), config.wind.clone()).map_err(value_error)?,
+    ));
+    let polar = GlidePolar::standard(&config);
+    let ctx = Arc::new(Context {
+        config,
+        builtin,
+        polar,
+        gridded: Mutex::new(HashMap::new()),
+    });
+    cache
+        .lock()
+        .expect("context cache")
+        .insert(key, ctx.clone());
+    Ok(ctx)
+}
+
+impl Context {
+    fn wind_source(&self, model: &str, csv_jet_speed: Option<f64>) -> PyResult<WindSource> {
+        if model == "builtin" {
+            return Ok(self.builtin.clone());
+        }
+        let path = PathBuf::from(model);
+        let reference = match csv_jet_speed {
+            Some(v) => v,
+            None => jet_speed_from_name(&path).ok_or_else(|| {
+                value_error(format!(
+                    "model: cannot tell the jet speed the CSV {} was computed at; pass csv_jet_speed \
+                     (or name the file like '..._8.5.csv')",
+                    path.display()
+                ))
+            })?,
+        };
+        let key = (path.clone(), reference.to_bits());
+        if let Some(w) = self.gridded.lock().expect("gridded cache").get(&key) {
+            return Ok(w.clone());
+        }
+        let field = GriddedWind::from_csv(
+            &path,
+            reference,
+            self.config.csv_grid.x_origin_m,
+            self.config.csv_grid.z_origin_m,
+            self.config.tunnel.clone(),
+            self.config.wind.clone(),
+        )
+        .map_err(value_error)?;
+        let w = WindSource::Gridded(Arc::new(field));
+        self.gridded
+            .lock()
+            .expect("gridded cache")
+            .insert(key, w.clone());
+        Ok(w)
+    }
+}
+
+/// `..._8.5.csv` -> 8.5 (the naming of the shared CFD files).
+fn jet_speed_from_name(path: &std::path::Path) -> Option<f64> {
+    let stem = path.file_stem()?.to_str()?;
+    stem.rsplit('_').next()?.parse::<f64>().ok()
+}
+
+fn check_conditions(wind_speed: f64, slope_deg: f64) -> PyResult<()> {
+    aosoar_plant::plant::check_conditions(wind_speed, slope_deg).map_err(value_error)
+}
+
+/// Broadcast-free element-wise map over same-shaped arrays (Python broadcasts before calling).
+fn same_shape(a: &PyReadonlyArrayDyn<'_, f64>, b: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
+    if a.shape() != b.shape() {
+        return Err(value_error(format!(
+            "arrays must have the same shape, got {:?} and {:?}",
+            a.shape(),
+            b.shape()
+        )));
+    }
+    Ok(())
+}
+
+#[pyfunction]
+#[pyo3(signature = (airspeed, config=None))]
+fn sink_rate<'py>(
+    py: Python<'py>,
+    airspeed: PyReadonlyArrayDyn<'py, f64>,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let ctx = context(config)?;
+    let v = airspeed.as_array().to_owned();
+    let out = py.detach(|| v.mapv(|s| ctx.polar.sink_rate(s)));
+    Ok(out.into_pyarray(py))
+}
+
+#[pyfunction]
+#[pyo3(signature = (x, y, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn wind<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArrayDyn<'py, f64>,
+    y: PyReadonlyArrayDyn<'py, f64>,
+    z: PyReadonlyArrayDyn<'py, f64>,
+    wind_speed: f64,
+    slope_deg: f64,
+    model: &str,
+    csv_jet_speed: Option<f64>,
+    config: Option<PathBuf>,
+) -> PyResult<(
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+)> {
+    check_conditions(wind_speed, slope_deg)?;
+    same_shape(&x, &z)?;
+    same_shape(&x, &y)?;
+    let ctx = context(config)?;
+    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let (x, y, z) = (
+        x.as_array().to_owned(),
+        y.as_array().to_owned(),
+        z.as_array().to_owned(),
+    );
+    let (u, v, w) = py.detach(|| {
+        let mut s = source.sampler();
+        s.set_conditions(wind_speed, slope_deg);
+        let mut u = x.clone();
+        let mut v = x.clone();
+        let mut w = x.clone();
+        for (((ui, vi), wi), ((xi, yi), zi)) in u
+            .iter_mut()
+            .zip(v.iter_mut())
+            .zip(w.iter_mut())
+            .zip(x.iter().zip(y.iter()).zip(z.iter()))
+        {
+            let s = s.mean([*xi, *yi, *zi]).velocity;
+            (*ui, *vi, *wi) = (s[0], s[1], s[2]);
+        }
+        (u, v, w)
+    });
+    Ok((u.into_pyarray(py), v.into_pyarray(py), w.into_pyarray(py)))
+}
+
+#[pyfunction]
+#[pyo3(signature = (x, y, z, wind_speed, slope_deg, config=None))]
+fn turbulence_intensity<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArrayDyn<'py, f64>,
+    y: PyReadonlyArrayDyn<'py, f64>,
+    z: PyReadonlyArrayDyn<'py, f64>,
+    wind_speed: f64,
+    slope_deg: f64,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    check_conditions(wind_speed, slope_deg)?;
+    same_shape(&x, &z)?;
+    same_shape(&x, &y)?;
+    let ctx = context(config)?;
+    let (x, y, z) = (
+        x.as_array().to_owned(),
+        y.as_array().to_owned(),
+        z.as_array().to_owned(),
+    );
+    let out = py.detach(|| {
+        let mut s = ctx.builtin.sampler();
+        s.set_conditions(wind_speed, slope_deg);
+        let mut out = x.clone();
+        for (o, ((xi, yi), zi)) in out.iter_mut().zip(x.iter().zip(y.iter()).zip(z.iter())) {
+            *o = s.turbulence_intensity([*xi, *yi, *zi]);
+        }
+        out
+    });
+    Ok(out.into_pyarray(py))
+}
+
+#[pyfunction]
+#[pyo3(signature = (slope_deg, config=None))]
+fn ramp_top_edge(slope_deg: f64, config: Option<PathBuf>) -> PyResult<(f64, f64)> {
+    check_conditions(0.0, slope_deg)?;
+    Ok(context(config)?.config.tunnel.ramp_top_edge(slope_deg))
+}
+
+#[pyfunction]
+#[pyo3(signature = (x, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None))]
+#[allow(clippy::too_many_arguments)]
+fn excess_updraft<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArrayDyn<'py, f64>,
+    z: PyReadonlyArrayDyn<'py, f64>,
+    wind_speed: f64,
+    slope_deg: f64,
+    model: &str,
+    csv_jet_speed: Option<f64>,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    check_conditions(wind_speed, slope_deg)?;
+    same_shape(&x, &z)?;
+    let ctx = context(config)?;
+    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let (x, z) = (x.as_array().to_owned(), z.as_array().to_owned());
+    let out = py.detach(|| {
+        let mut s = source.sampler();
+        s.set_conditions(wind_speed, slope_deg);
+        let mut out = x.clone();
+        for (o, (xi, zi)) in out.iter_mut().zip(x.iter().zip(z.iter())) {
+            *o = equilibria::excess_updraft(&ctx.polar, &s, *xi, 0.0, *zi);
+        }
+        out
+    });
+    Ok(out.into_pyarray(py))
+}
+
+#[pyfunction]
+#[pyo3(signature = (wind_speed, slope_deg, dx=0.02, model="builtin", csv_jet_speed=None, config=None))]
+fn soaring_equilibria<'py>(
+    py: Python<'py>,
+    wind_speed: f64,
+    slope_deg: f64,
+    dx: f64,
+    model: &str,
+    csv_jet_speed: Option<f64>,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    check_conditions(wind_speed, slope_deg)?;
+    if !(dx.is_finite() && (0.001..=0.5).contains(&dx)) {
+        return Err(value_error(format!(
+            "dx: {dx} is outside the allowed range [0.001, 0.5] m"
+        )));
+    }
+    let ctx = context(config)?;
+    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let points = py.detach(|| {
+        let mut s = source.sampler();
+        s.set_conditions(wind_speed, slope_deg);
+        let window = SearchWindow {
+            dx_m: dx,
+            ..Default::default()
+        };
+        equilibria::soaring_equilibria(&ctx.polar, &s, &ctx.config.tunnel, slope_deg, &window)
+    });
+    let d = PyDict::new(py);
+    d.set_item("x", PyArray1::from_iter(py, points.iter().map(|p| p.x_m)))?;
+    d.set_item("z", PyArray1::from_iter(py, points.iter().map(|p| p.z_m)))?;
+    d.set_item(
+        "airspeed",
+        PyArray1::from_iter(py, points.iter().map(|p| p.airspeed_mps)),
+    )?;
+    d.set_item(
+        "stable",
+        PyArray1::from_iter(py, points.iter().map(|p| p.stable)),
+    )?;
+    Ok(d)
+}
+
+/// Trim of the full model: power-off glide (gamma=None) or a given air-relative flight path.
+#[pyfunction]
+#[pyo3(signature = (airspeed, gamma_deg=None, config=None))]
+fn trim<'py>(
+    py: Python<'py>,
+    airspeed: f64,
+    gamma_deg: Option<f64>,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ctx = context(config)?;
+    let t = match gamma_deg {
+        None => trimming::glide(&ctx.config, airspeed),
+        Some(g) => trimming::powered(&ctx.config, airspeed, g.to_radians()),
+    }
+    .map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("airspeed", t.airspeed_mps)?;
+    d.set_item("alpha_deg", t.alpha_rad.to_degrees())?;
+    d.set_item("pitch_deg", t.pitch_rad.to_degrees())?;
+    d.set_item("elevator_deg", t.elevator_rad.to_degrees())?;
+    d.set_item("throttle_pct", 100.0 * t.throttle)?;
+    d.set_item("gamma_deg", t.gamma_rad.to_degrees())?;
+    d.set_item("sink_rate", t.sink_rate_mps)?;
+    Ok(d)
+}
+
+/// Validate a configuration folder; raises ValueError naming the file, key and allowed range.
+#[pyfunction]
+fn check_config(config: PathBuf) -> PyResult<()> {
+    context(Some(config)).map(|_| ())
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(sink_rate, m)?)?;
+    m.add_function(wrap_pyfunction!(wind, m)?)?;
+    m.add_function(wrap_pyfunction!(turbulence_intensity, m)?)?;
+    m.add_function(wrap_pyfunction!(ramp_top_edge, m)?)?;
+    m.add_function(wrap_pyfunction!(excess_updraft, m)?)?;
+    m.add_function(wrap_pyfunction!(soaring_equilibria, m)?)?;
+    m.add_function(wrap_pyfunction!(trim, m)?)?;
+    m.add_function(wrap_pyfunction!(check_config, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
