@@ -35,8 +35,11 @@ pub fn alpha_beta(v_air_b: &Vector3<f64>) -> (f64, f64, f64) {
 
 /// Blend factor of Beard & McLain eq. 4.10: 0 in attached flow, 1 far past stall.
 fn stall_blend(alpha: f64, alpha0: f64, m: f64) -> f64 {
-    let a = (-m * (alpha - alpha0)).exp();
-    let b = (m * (alpha + alpha0)).exp();
+    // One exponential: a = e^{-M(alpha - alpha0)} = c / e, b = e^{M(alpha + alpha0)} = c e with
+    // e = e^{M alpha}, c = e^{M alpha0}.
+    let e = (m * alpha).exp();
+    let c = (m * alpha0).exp();
+    let (a, b) = (c / e, c * e);
     if !a.is_finite() || !b.is_finite() {
         return 1.0;
     }
@@ -45,9 +48,14 @@ fn stall_blend(alpha: f64, alpha0: f64, m: f64) -> f64 {
 
 /// Lift and drag coefficients at `alpha` (no rate or control terms), for polars and trim.
 pub fn static_cl_cd(c: &AeroCoefficients, alpha: f64, cl_extra: f64) -> (f64, f64) {
+    cl_cd(c, alpha, alpha.sin_cos(), cl_extra)
+}
+
+/// `static_cl_cd` with sin and cos of alpha given (the hot path has them from the velocity).
+#[inline]
+fn cl_cd(c: &AeroCoefficients, alpha: f64, (s, co): (f64, f64), cl_extra: f64) -> (f64, f64) {
     let sigma = stall_blend(alpha, c.stall_alpha_rad, c.stall_blend_per_rad);
     let cl_attached = c.cl0 + c.cl_alpha_per_rad * alpha + cl_extra;
-    let (s, co) = alpha.sin_cos();
     let cl_plate = 2.0 * s.signum() * s * s * co;
     let cl = (1.0 - sigma) * cl_attached + sigma * cl_plate;
     let cd_attached = c.cd0 + c.induced_k * cl_attached * cl_attached;
@@ -92,7 +100,14 @@ pub fn airframe_wrench(
     let flap = 0.5 * (s.aileron_left + s.aileron_right);
 
     let cl_extra = c.cl_q * q_hat + c.cl_de_per_rad * s.elevator + c.cl_flap_per_rad * flap;
-    let (cl, cd) = static_cl_cd(c, alpha, cl_extra);
+    // sin and cos of alpha straight from the velocity's x-z components (no trigonometry).
+    let uw = v_air_b.x.hypot(v_air_b.z);
+    let (sa, ca) = if uw > 0.0 {
+        (v_air_b.z / uw, v_air_b.x / uw)
+    } else {
+        (0.0, 1.0)
+    };
+    let (cl, cd) = cl_cd(c, alpha, (sa, ca), cl_extra);
     let cy = c.cy_beta_per_rad * beta + c.cy_dr_per_rad * s.rudder;
 
     let roll = c.cl_beta_per_rad * beta
@@ -108,7 +123,6 @@ pub fn airframe_wrench(
         + c.cn_dr_per_rad * s.rudder;
 
     // Lift is normal to the air-relative velocity in the x-z plane, drag along it.
-    let (sa, ca) = alpha.sin_cos();
     let fx = qbar_s * (-cd * ca + cl * sa);
     let fz = qbar_s * (-cd * sa - cl * ca);
     let fy = qbar_s * cy;

@@ -156,7 +156,7 @@ impl Plant {
         self.set_conditions(jet_speed_mps, slope_deg)?;
         self.world.reset_cache();
         let air = self.sample_wind();
-        self.readings = self.read_sensors(&air);
+        self.readings = self.read_sensors(&air, None);
         Ok(())
     }
 
@@ -225,10 +225,17 @@ impl Plant {
         )
     }
 
-    fn read_sensors(&mut self, air: &AirAtAircraft) -> SensorReadings {
+    /// Read the sensors at the current state; `force_b` is the body force the accelerometer
+    /// integrates over its sample (the tick's RK4-weighted mean force, as a delta-velocity IMU
+    /// reports it), or None to evaluate it at the current state.
+    fn read_sensors(
+        &mut self,
+        air: &AirAtAircraft,
+        force_b: Option<Vector3<f64>>,
+    ) -> SensorReadings {
         let s = self.state;
-        let w = self.wrench(&s, air);
-        let specific_force_b = w.force / self.mass.mass_kg;
+        let force_b = force_b.unwrap_or_else(|| self.wrench(&s, air).force);
+        let specific_force_b = force_b / self.mass.mass_kg;
         let v_air_b = s
             .attitude_nb
             .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - air.velocity_t)));
@@ -251,15 +258,25 @@ impl Plant {
         self.actuator_model.step(&mut self.actuators, command);
         let air = self.sample_wind();
         let mass = self.mass;
+        // RK4's stage weights 1, 2, 2, 1 (/6) also give the mean force over the tick.
+        let mut stage = 0;
+        let mut mean_force_b = Vector3::zeros();
         let next = rk4_step(&self.state, self.dt_s, |s| {
             let w = self.wrench(s, &air);
+            let weight = if stage == 0 || stage == 3 {
+                1.0 / 6.0
+            } else {
+                2.0 / 6.0
+            };
+            mean_force_b += w.force * weight;
+            stage += 1;
             mass.derivative(s, &w.force, &w.moment)
         });
         self.state = next;
         self.time_s += self.dt_s;
         self.ended = self.check_end();
         if self.ended.is_none() {
-            self.readings = self.read_sensors(&air);
+            self.readings = self.read_sensors(&air, Some(mean_force_b));
         }
         self.ended
     }

@@ -11,7 +11,15 @@ use crate::config::PropulsionParams;
 
 /// Smooth 0 -> 1 step of the windmilling onset (tanh, centred on the onset airspeed).
 pub fn windmill_onset(p: &PropulsionParams, airspeed_mps: f64) -> f64 {
-    0.5 * (1.0 + ((airspeed_mps - p.windmill_onset_mps) / p.windmill_onset_width_mps).tanh())
+    let x = (airspeed_mps - p.windmill_onset_mps) / p.windmill_onset_width_mps;
+    // Beyond |x| = 10 the step is flat to 2e-9: skip the transcendental on the hot path.
+    if x > 10.0 {
+        1.0
+    } else if x < -10.0 {
+        0.0
+    } else {
+        0.5 * (1.0 + x.tanh())
+    }
 }
 
 /// Propeller force along body x (N, negative = drag) and its reaction torque about body x (N m)
