@@ -68,11 +68,14 @@ def test_excess_updraft_is_updraft_minus_sink():
 def test_soaring_equilibria_are_zeros_of_the_excess_updraft():
     eq = physics.soaring_equilibria(wind_speed=8.5, slope_deg=23.2)
     assert len(eq) > 10
-    e = physics.excess_updraft(eq.x, eq.z, wind_speed=8.5, slope_deg=23.2)
-    # Bisection to 0.1 mm: the residual is that height times the excess gradient (< 10 /s).
-    assert np.nanmax(np.abs(e)) < 1e-3
-    x_top, z_top = physics.ramp_top_edge(23.2)
+    # Refined by bisection to 0.1 mm: the excess updraft changes sign within 0.2 mm of each point.
+    below = physics.excess_updraft(eq.x, eq.z - 2e-4, wind_speed=8.5, slope_deg=23.2)
+    above = physics.excess_updraft(eq.x, eq.z + 2e-4, wind_speed=8.5, slope_deg=23.2)
+    assert np.all(np.sign(below) != np.sign(above))
+    # Stable points: positive below (lifted), negative above (sinks back).
     s = eq.stable.astype(bool)
+    assert np.all(below[s] > 0) and np.all(above[s] < 0)
+    x_top, z_top = physics.ramp_top_edge(23.2)
     near = (eq.x[s] > x_top - 1.0) & (eq.x[s] < x_top + 1.5) & (eq.z[s] < z_top + 1.5)
     assert near.any()
 
