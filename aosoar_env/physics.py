@@ -83,7 +83,13 @@ def wind(
     """
     xa, ya, za = _arrays(x, y, z)
     u, _v, w = _core.wind(
-        xa, ya, za, float(wind_speed), float(slope_deg), _model(model), csv_jet_speed,
+        xa,
+        ya,
+        za,
+        float(wind_speed),
+        float(slope_deg),
+        _model(model),
+        csv_jet_speed,
         _config(config),
     )
     return _out(u), _out(w)
@@ -122,7 +128,12 @@ def excess_updraft(
     xa, za = _arrays(x, z)
     return _out(
         _core.excess_updraft(
-            xa, za, float(wind_speed), float(slope_deg), _model(model), csv_jet_speed,
+            xa,
+            za,
+            float(wind_speed),
+            float(slope_deg),
+            _model(model),
+            csv_jet_speed,
             _config(config),
         )
     )
@@ -156,7 +167,11 @@ def soaring_equilibria(
     """The zero-throttle soaring equilibria of given conditions: the zero set of the excess
     updraft within 2.5 m of the ramp's top edge (a trim of the full model at each point)."""
     d = _core.soaring_equilibria(
-        float(wind_speed), float(slope_deg), float(dx), _model(model), csv_jet_speed,
+        float(wind_speed),
+        float(slope_deg),
+        float(dx),
+        _model(model),
+        csv_jet_speed,
         _config(config),
     )
     return Equilibria(d["x"], d["z"], d["airspeed"], d["stable"])

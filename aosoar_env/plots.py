@@ -50,12 +50,20 @@ def excess_updraft_map(
     fig.colorbar(cs, ax=ax, label="excess updraft = updraft - sink rate (m/s)")
     step = max(1, int(0.2 / resolution_m))
     ax.quiver(
-        xg[::step, ::step], zg[::step, ::step], u[::step, ::step], w[::step, ::step],
-        color="0.3", scale=250, width=0.0015,
+        xg[::step, ::step],
+        zg[::step, ::step],
+        u[::step, ::step],
+        w[::step, ::step],
+        color="0.3",
+        scale=250,
+        width=0.0015,
     )
     hinge_x = 0.0
     ax.fill(
-        [hinge_x, x_top, x_top, hinge_x], [0.0, z_top, z0, z0], color="saddlebrown", alpha=0.8,
+        [hinge_x, x_top, x_top, hinge_x],
+        [0.0, z_top, z0, z0],
+        color="saddlebrown",
+        alpha=0.8,
         label="ramp",
     )
     stable = eq.stable.astype(bool)

@@ -4,7 +4,9 @@ import pathlib
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-CFD_DIR = pathlib.Path(os.environ.get("AOSOAR_CFD_DIR", REPO.parent / "shared" / "data" / "ojf-cfd"))
+CFD_DIR = pathlib.Path(
+    os.environ.get("AOSOAR_CFD_DIR", REPO.parent / "shared" / "data" / "ojf-cfd")
+)
 
 
 @pytest.fixture

@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 // Open loop the aircraft drifts off; restart it every 2 s of flight.
                 ticks += 1;
-                if ticks % 1000 == 0 || plant.ended().is_some() {
+                if ticks.is_multiple_of(1000) || plant.ended().is_some() {
                     plant.reset(init, 8.5, 23.2, ticks).unwrap();
                 }
                 black_box(plant.step(black_box(&cmd)));
@@ -51,10 +51,10 @@ fn bench(c: &mut Criterion) {
         },
     );
     // Real-time factor from a plain timing loop (criterion prints the per-tick statistics).
-    let n = 200_000;
+    let n: u64 = 200_000;
     let start = std::time::Instant::now();
     for i in 0..n {
-        if i % 1000 == 0 || plant.ended().is_some() {
+        if i.is_multiple_of(1000) || plant.ended().is_some() {
             plant.reset(init, 8.5, 23.2, i).unwrap();
         }
         black_box(plant.step(&cmd));

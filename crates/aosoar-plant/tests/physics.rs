@@ -318,3 +318,58 @@ fn invalid_conditions_are_rejected_with_key_and_range() {
     assert_eq!(e.key, "slope_deg");
     assert!(e.to_string().contains("[0, 45]"));
 }
+
+/// A zero-throttle equilibrium from `soaring_equilibria` is an equilibrium of the simulated
+/// dynamics: started there in the trimmed glide for the local wind (no turbulence, power off),
+/// the aircraft's acceleration is ~0 at first (it is unstable, so only the start is checked).
+#[test]
+fn soaring_equilibrium_is_an_equilibrium_of_the_simulation() {
+    let c = cfg();
+    let mut s = wind().sampler();
+    s.set_conditions(8.5, 23.2);
+    let (x_top, _) = c.tunnel.ramp_top_edge(23.2);
+    let e = soaring_equilibria(polar(), &s, &c.tunnel, 23.2, &SearchWindow::default())
+        .into_iter()
+        .find(|e| e.stable && (e.x_m - (x_top + 0.5)).abs() < 0.011)
+        .expect("an equilibrium 0.5 m ahead of the edge");
+    let w = s.mean([e.x_m, 0.0, e.z_m]).velocity;
+    let v = (w[0] * w[0] + w[2] * w[2]).sqrt();
+    let gamma = (-w[2]).atan2(-w[0]);
+    let t = glide(&c, v).unwrap();
+    println!(
+        "equilibrium x {:.3} z {:.3}: wind {v:.3} m/s at {:.2} deg, glide angle {:.2} deg",
+        e.x_m,
+        e.z_m,
+        -gamma.to_degrees(),
+        -t.gamma_rad.to_degrees()
+    );
+    assert!(
+        (gamma - t.gamma_rad).abs() < 1e-3,
+        "glide angle = flow angle at an equilibrium"
+    );
+    let init = hover_start(
+        Vector3::new(e.x_m, 0.0, e.z_m),
+        t.pitch_rad,
+        t.elevator_rad,
+        0.0,
+    );
+    let mut plant = Plant::new(c.clone(), &wind(), init, 8.5, 23.2, 6).unwrap();
+    plant.set_turbulence(false);
+    let cmd = ActuatorCommand {
+        surfaces: Surfaces {
+            elevator: t.elevator_rad,
+            ..Default::default()
+        },
+        throttle: 0.0,
+    };
+    for _ in 0..25 {
+        assert_eq!(plant.step(&cmd), None);
+    }
+    let st = plant.state();
+    let accel = st.velocity_t / 0.05;
+    println!(
+        "mean acceleration over the first 50 ms: {:?} m/s^2, rates {:?}",
+        accel, st.omega_b
+    );
+    assert!(accel.norm() < 0.1, "{accel:?}");
+}
