@@ -1,0 +1,1160 @@
+//! Weighted-least-squares (WLS) control allocation by Härkegård's active-set method (paper,
+//! Sec. II-A; O. Härkegård, "Efficient active set algorithms for solving constrained least squares
+//! problems in aircraft control allocation", CDC 2002; the algorithm of QCAT's `wls_alloc`).
+//!
+//! # Problem
+//!
+//! ```text
+//! minimise   J(u) = ||Wu (u - u_p)||^2 + gamma ||Wv (G u - v)||^2
+//! subject to u_min <= u <= u_max            (element-wise)
+//! ```
+//!
+//! with `Wu = diag(wu)`, `Wv = diag(wv)`, all weights and `gamma` strictly positive. Written as one
+//! least-squares problem, `J(u) = ||A u - b||^2` with the stacked
+//!
+//! ```text
+//! A = [ sqrt(gamma) Wv G ]      b = [ sqrt(gamma) Wv v ]
+//!     [       Wu         ]          [     Wu u_p       ]
+//! ```
+//!
+//! Because `Wu` is diagonal with positive entries, `A` (and every subset of its columns) has full
+//! column rank whatever `G` is: `sigma_min(A_F) >= min(wu_F)`. The problem is therefore strictly
+//! convex with a unique optimum, and **`G` may be singular or rank deficient** (fewer objectives
+//! than inputs, a zero row or column, repeated columns): that is allowed and handled.
+//!
+//! # Method
+//!
+//! Primal active-set iteration over working sets of saturated inputs. Each iteration solves the
+//! least-squares subproblem of the free inputs (the others held at their bounds); if its solution
+//! stays in the box the point moves there and the Lagrange multipliers of the working set are
+//! checked (all non-negative: optimal; otherwise one with a negative multiplier is released, see
+//! below), else the move is cut at the nearest bound and that bound joins the working set.
+//!
+//! The subproblem is solved by Householder QR of the free columns of `A`, with the rows sorted by
+//! decreasing max-norm and column pivoting: with `gamma = 1e6 .. 1e10` the `G` rows of `A` are
+//! `1e3 .. 1e5` times heavier than the `Wu` rows, a "stiff" weighted least-squares problem, for
+//! which Householder QR with row sorting and column pivoting is row-wise backward stable
+//! (Cox & Higham, BIT 1998), while the normal equations would square the condition number
+//! (up to `~1e14` at `gamma = 1e10`). The factorisation is recomputed every iteration: at these
+//! sizes (at most 16 x 8) that is cheaper and simpler than updating it. The subproblem is solved
+//! for the free inputs themselves, not for a step from the current point, so the current point's
+//! rounding does not enter the answer.
+//!
+//! Multipliers `lambda_i = s_i A_i^T r` (`s_i = -1` at a lower, `+1` at an upper bound) use the
+//! subproblem residual `r` as the factorisation gives it, `Q [0; c_2]`, not `b - A u` evaluated
+//! afterwards: in the heavy rows the residual is `O(1/sqrt(gamma))` while `b` is
+//! `O(sqrt(gamma))`, and re-evaluating it would cancel away the digits the multipliers need (at
+//! `gamma = 1e10` that once made a constraint with a clearly negative multiplier look optimal).
+//! A multiplier counts as negative only below minus its rounding noise,
+//! `c eps (||A_i|| ||r|| + ||P A_i|| (|d| + ||A_F|| ||u_F||) + wu_i |Wu u_p, Wu u|_i)` with
+//! `c = 4 (n_v + n_u)`, `P` the projector onto the complement of the free columns' span (from the
+//! factorisation) and `|d|` the size of the terms that make up the subproblem's right-hand side:
+//! data rounding that the free inputs absorb does not count, data rounding they cannot absorb
+//! does. Without the second and third terms, optima where an input sits at a bound with a
+//! multiplier that is zero up to rounding (e.g. `v = G u`, `u_p = u` for a `u` on the boundary)
+//! made the iteration cycle. Of the negative multipliers, the one with the largest first-order
+//! cost decrease `lambda_i^2 / ||P A_i||^2` is released (scale-invariant in the input units,
+//! unlike the most negative raw `lambda_i`). As a further guard against cycling, an input that
+//! is released and at once blocked again with a zero step is not released at the next check.
+//!
+//! Termination: in exact arithmetic and without degeneracy, each iteration either adds a bound
+//! (at most `n_u` in a row) or strictly lowers the cost, so no working set repeats; `max_iter`
+//! bounds the iteration in any case. Warm-started from the previous solution (the 500 Hz loops), it
+//! typically confirms optimality in one iteration.
+//!
+//! # Storage
+//!
+//! Sizes are runtime values (`n_v <= MAX_OBJECTIVES`, `n_u <= MAX_INPUTS`) and all work space
+//! is fixed-capacity stack arrays: the outer loop (3 x 3), the inner loop (4 x 5 or so) and the
+//! Python wrapper (any shape a user passes) share one non-generic, allocation-free code path.
+//! Const generics would have needed a monomorphised copy per shape and could not serve runtime
+//! shapes from Python; the price of fixed capacity is only stack space (about 4 KiB) and loops
+//! that run over the actual sizes.
+//!
+//! Bad input never panics and never produces NaN: it returns a [`WlsError`] naming the argument.
+
+use std::fmt;
+
+/// Largest number of inputs (columns of `G`).
+pub const MAX_INPUTS: usize = 8;
+/// Largest number of objectives (rows of `G`).
+pub const MAX_OBJECTIVES: usize = 8;
+const MAX_ROWS: usize = MAX_OBJECTIVES + MAX_INPUTS;
+
+/// A free subproblem whose (pivoted-QR estimate of the) condition number exceeds this is reported
+/// as [`WlsError::IllConditioned`]: beyond it a double-precision solution of the subproblem could
+/// change in its fourth significant digit under rounding-level changes of the data. The estimate
+/// never exceeds the true condition number, which itself is at most `||A||_F / min(wu)`, so
+/// problems with `||A||_F / min(wu) <= 1e12` never get this error.
+pub const MAX_CONDITION: f64 = 1e12;
+
+/// Largest magnitude the scaled data (`sqrt(gamma) wv G`, `sqrt(gamma) wv v`, `wu u_p`, `wu`, and
+/// these times the bounds) may reach: squares and sums of squares must not overflow.
+pub const MAX_MAGNITUDE: f64 = 1e150;
+
+/// Multiplier noise factor (module docs): `c = MULTIPLIER_TOL_PER_ROW * (n_v + n_u)`.
+const MULTIPLIER_TOL_PER_ROW: f64 = 4.0;
+
+/// Where an input ended up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Saturation {
+    /// Strictly inside its bounds.
+    #[default]
+    Free,
+    /// Exactly at `u_min`.
+    Lower,
+    /// Exactly at `u_max`.
+    Upper,
+}
+
+/// One allocation problem. `g` is row-major `n_v x n_u`; `v`, `wv` have `n_v` entries; `u_min`,
+/// `u_max`, `wu`, `u_pref` and `u_init` (if given) have `n_u`.
+///
+/// Defaults, for wrappers: `wv` and `wu` all ones, `u_pref` all zeros, `u_init` `None`.
+#[derive(Clone, Copy, Debug)]
+pub struct WlsProblem<'a> {
+    /// Control effectiveness, row-major `n_v x n_u`.
+    pub g: &'a [f64],
+    /// Number of objectives (rows of `g`).
+    pub n_v: usize,
+    /// Number of inputs (columns of `g`).
+    pub n_u: usize,
+    /// Desired pseudo-control (objective) vector.
+    pub v: &'a [f64],
+    /// Lower bounds on the inputs.
+    pub u_min: &'a [f64],
+    /// Upper bounds on the inputs.
+    pub u_max: &'a [f64],
+    /// Diagonal of `Wv` (objective weights), all `> 0`.
+    pub wv: &'a [f64],
+    /// Diagonal of `Wu` (input weights), all `> 0`.
+    pub wu: &'a [f64],
+    /// Preferred input `u_p`.
+    pub u_pref: &'a [f64],
+    /// Warm start, e.g. the previous tick's solution. It is clipped into the box; inputs it puts
+    /// at a bound start in the working set. Without it the solver starts at the box midpoint with
+    /// an empty working set. (Inputs with `u_min == u_max` are constants and always start there.)
+    pub u_init: Option<&'a [f64]>,
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WlsSettings {
+    /// Weight of the objective error against the input preference; finite and `> 0`.
+    pub gamma: f64,
+    /// Iteration cap (one iteration = one free-subproblem solve). `0` returns the start point,
+    /// not converged.
+    pub max_iter: usize,
+}
+
+impl WlsSettings {
+    /// Default `gamma` (Paparazzi stores its square root, 1000).
+    pub const DEFAULT_GAMMA: f64 = 1e6;
+    /// Default iteration cap.
+    pub const DEFAULT_MAX_ITER: usize = 100;
+}
+
+impl Default for WlsSettings {
+    fn default() -> Self {
+        Self {
+            gamma: Self::DEFAULT_GAMMA,
+            max_iter: Self::DEFAULT_MAX_ITER,
+        }
+    }
+}
+
+/// The allocation. Always feasible (`u_min <= u <= u_max` exactly), also when not converged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WlsSolution {
+    u: [f64; MAX_INPUTS],
+    saturation: [Saturation; MAX_INPUTS],
+    n_u: usize,
+    /// Free-subproblem solves performed.
+    pub iterations: usize,
+    /// All multipliers non-negative (to working precision) within `max_iter` iterations.
+    pub converged: bool,
+    /// `J(u)` at the returned `u`, evaluated in double precision.
+    pub cost: f64,
+}
+
+impl WlsSolution {
+    /// The inputs, `n_u` entries.
+    pub fn u(&self) -> &[f64] {
+        &self.u[..self.n_u]
+    }
+
+    /// Per input: free, at its lower bound or at its upper bound (`n_u` entries). An input with
+    /// `u_min == u_max` reports the bound it presses against (`Upper` if the cost would fall as
+    /// it rose, else `Lower`).
+    pub fn saturation(&self) -> &[Saturation] {
+        &self.saturation[..self.n_u]
+    }
+
+    /// Number of inputs.
+    pub fn n_u(&self) -> usize {
+        self.n_u
+    }
+}
+
+/// Why an allocation problem was rejected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WlsError {
+    /// `n_v` or `n_u` exceeds the capacity.
+    TooLarge {
+        arg: &'static str,
+        value: usize,
+        max: usize,
+    },
+    /// A slice has the wrong length.
+    LengthMismatch {
+        arg: &'static str,
+        expected: usize,
+        actual: usize,
+    },
+    /// A NaN or infinite entry.
+    NonFinite {
+        arg: &'static str,
+        index: usize,
+        value: f64,
+    },
+    /// `u_min[index] > u_max[index]`.
+    InvertedBounds {
+        index: usize,
+        u_min: f64,
+        u_max: f64,
+    },
+    /// A weight that is not strictly positive.
+    NonPositiveWeight {
+        arg: &'static str,
+        index: usize,
+        value: f64,
+    },
+    /// `gamma` not finite or not strictly positive.
+    InvalidGamma { value: f64 },
+    /// Scaled data too large for double precision (see [`MAX_MAGNITUDE`]).
+    BadlyScaled { arg: &'static str, magnitude: f64 },
+    /// A free subproblem is numerically singular (see [`MAX_CONDITION`]).
+    IllConditioned { condition_estimate: f64 },
+}
+
+impl fmt::Display for WlsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::TooLarge { arg, value, max } => {
+                write!(f, "wls_alloc: `{arg}` = {value} exceeds the capacity {max}")
+            }
+            Self::LengthMismatch {
+                arg,
+                expected,
+                actual,
+            } => write!(
+                f,
+                "wls_alloc: `{arg}` has {actual} entries, expected {expected}"
+            ),
+            Self::NonFinite { arg, index, value } => {
+                write!(f, "wls_alloc: `{arg}[{index}]` = {value} is not finite")
+            }
+            Self::InvertedBounds {
+                index,
+                u_min,
+                u_max,
+            } => write!(
+                f,
+                "wls_alloc: `u_min[{index}]` = {u_min} is greater than `u_max[{index}]` = {u_max}"
+            ),
+            Self::NonPositiveWeight { arg, index, value } => write!(
+                f,
+                "wls_alloc: weight `{arg}[{index}]` = {value} must be strictly positive"
+            ),
+            Self::InvalidGamma { value } => write!(
+                f,
+                "wls_alloc: `gamma` = {value} must be finite and strictly positive"
+            ),
+            Self::BadlyScaled { arg, magnitude } => write!(
+                f,
+                "wls_alloc: scaled data `{arg}` reaches {magnitude:e}, beyond the {MAX_MAGNITUDE:e} \
+                 double precision can square safely; rescale `g`, `v`, the bounds, the weights or `gamma`"
+            ),
+            Self::IllConditioned { condition_estimate } => write!(
+                f,
+                "wls_alloc: a free subproblem is numerically singular (condition estimate \
+                 {condition_estimate:e} > {MAX_CONDITION:e}); `wu` is too small against \
+                 `sqrt(gamma) * wv * g`"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for WlsError {}
+
+/// Solve the WLS allocation problem. See the module docs.
+pub fn wls_alloc(
+    problem: &WlsProblem<'_>,
+    settings: &WlsSettings,
+) -> Result<WlsSolution, WlsError> {
+    validate(problem, settings)?;
+    let scaled = Scaled::new(problem, settings.gamma)?;
+    scaled.solve(problem, settings.max_iter)
+}
+
+fn check_len(arg: &'static str, s: &[f64], expected: usize) -> Result<(), WlsError> {
+    if s.len() == expected {
+        Ok(())
+    } else {
+        Err(WlsError::LengthMismatch {
+            arg,
+            expected,
+            actual: s.len(),
+        })
+    }
+}
+
+fn check_finite(arg: &'static str, s: &[f64]) -> Result<(), WlsError> {
+    match s.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(WlsError::NonFinite {
+            arg,
+            index,
+            value: s[index],
+        }),
+    }
+}
+
+fn check_weights(arg: &'static str, s: &[f64]) -> Result<(), WlsError> {
+    // `!(x > 0)` also catches NaN, though finiteness is checked first.
+    match s
+        .iter()
+        .position(|&x| x.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+    {
+        None => Ok(()),
+        Some(index) => Err(WlsError::NonPositiveWeight {
+            arg,
+            index,
+            value: s[index],
+        }),
+    }
+}
+
+fn validate(p: &WlsProblem<'_>, s: &WlsSettings) -> Result<(), WlsError> {
+    if p.n_v > MAX_OBJECTIVES {
+        return Err(WlsError::TooLarge {
+            arg: "n_v",
+            value: p.n_v,
+            max: MAX_OBJECTIVES,
+        });
+    }
+    if p.n_u > MAX_INPUTS {
+        return Err(WlsError::TooLarge {
+            arg: "n_u",
+            value: p.n_u,
+            max: MAX_INPUTS,
+        });
+    }
+    check_len("g", p.g, p.n_v * p.n_u)?;
+    check_len("v", p.v, p.n_v)?;
+    check_len("u_min", p.u_min, p.n_u)?;
+    check_len("u_max", p.u_max, p.n_u)?;
+    check_len("wv", p.wv, p.n_v)?;
+    check_len("wu", p.wu, p.n_u)?;
+    check_len("u_pref", p.u_pref, p.n_u)?;
+    if let Some(u0) = p.u_init {
+        check_len("u_init", u0, p.n_u)?;
+    }
+    if !(s.gamma.is_finite() && s.gamma > 0.0) {
+        return Err(WlsError::InvalidGamma { value: s.gamma });
+    }
+    check_finite("g", p.g)?;
+    check_finite("v", p.v)?;
+    check_finite("u_min", p.u_min)?;
+    check_finite("u_max", p.u_max)?;
+    check_finite("wv", p.wv)?;
+    check_finite("wu", p.wu)?;
+    check_finite("u_pref", p.u_pref)?;
+    if let Some(u0) = p.u_init {
+        check_finite("u_init", u0)?;
+    }
+    for i in 0..p.n_u {
+        if p.u_min[i] > p.u_max[i] {
+            return Err(WlsError::InvertedBounds {
+                index: i,
+                u_min: p.u_min[i],
+                u_max: p.u_max[i],
+            });
+        }
+    }
+    check_weights("wv", p.wv)?;
+    check_weights("wu", p.wu)?;
+    Ok(())
+}
+
+/// Running max-magnitude that turns NaN (from `inf * 0`) into infinity.
+#[inline]
+fn grow(m: f64, x: f64) -> f64 {
+    if x.is_nan() {
+        f64::INFINITY
+    } else {
+        m.max(x.abs())
+    }
+}
+
+#[inline]
+fn sumsq(x: &[f64]) -> f64 {
+    x.iter().map(|a| a * a).sum::<f64>()
+}
+
+/// Work space of the free subproblem: its solution, its residual (top rows; bottom rows by input)
+/// and the factorisation's matrix (zeroed once per call; each solve clears the block it uses).
+struct Work {
+    x: [f64; MAX_INPUTS],
+    res_top: [f64; MAX_OBJECTIVES],
+    res_bot: [f64; MAX_INPUTS],
+    /// Householder vectors below (and on) the diagonal, `R` above it, column-major.
+    q: [[f64; MAX_ROWS]; MAX_INPUTS],
+    taus: [f64; MAX_INPUTS],
+    /// Row order of the factorisation: entry `pos` is row `r` (`< n_v` top, else Wu of free).
+    order: [usize; MAX_ROWS],
+}
+
+/// The stacked problem `A`, `b` and the norms the tolerances need.
+struct Scaled {
+    n_v: usize,
+    n_u: usize,
+    /// Top block of `A`, `sqrt(gamma) wv_j g_ji`, row-major.
+    a: [[f64; MAX_INPUTS]; MAX_OBJECTIVES],
+    /// Top block of `b`, `sqrt(gamma) wv_j v_j`.
+    b: [f64; MAX_OBJECTIVES],
+    wu: [f64; MAX_INPUTS],
+    /// Bottom block of `b`, `wu_i u_p_i`.
+    wu_up: [f64; MAX_INPUTS],
+    lo: [f64; MAX_INPUTS],
+    hi: [f64; MAX_INPUTS],
+    /// `||A_i||_2`, column norms of `A`.
+    /// `||A_i||_2^2`, squared column norms of `A`.
+    col_norm2: [f64; MAX_INPUTS],
+}
+
+// The numerical kernels index several arrays with one index; range loops read best there.
+#[allow(clippy::needless_range_loop)]
+impl Scaled {
+    fn new(p: &WlsProblem<'_>, gamma: f64) -> Result<Self, WlsError> {
+        let (n_v, n_u) = (p.n_v, p.n_u);
+        let sg = gamma.sqrt();
+        let mut s = Self {
+            n_v,
+            n_u,
+            a: [[0.0; MAX_INPUTS]; MAX_OBJECTIVES],
+            b: [0.0; MAX_OBJECTIVES],
+            wu: [0.0; MAX_INPUTS],
+            wu_up: [0.0; MAX_INPUTS],
+            lo: [0.0; MAX_INPUTS],
+            hi: [0.0; MAX_INPUTS],
+            col_norm2: [0.0; MAX_INPUTS],
+        };
+        let mut max_a = 0.0f64;
+        let mut max_b = 0.0f64;
+        for j in 0..n_v {
+            let w = sg * p.wv[j];
+            for i in 0..n_u {
+                let x = w * p.g[j * n_u + i];
+                s.a[j][i] = x;
+                max_a = grow(max_a, x);
+            }
+            s.b[j] = w * p.v[j];
+            max_b = grow(max_b, s.b[j]);
+        }
+        if max_a > MAX_MAGNITUDE {
+            return Err(WlsError::BadlyScaled {
+                arg: "sqrt(gamma) * wv * g",
+                magnitude: max_a,
+            });
+        }
+        if max_b > MAX_MAGNITUDE {
+            return Err(WlsError::BadlyScaled {
+                arg: "sqrt(gamma) * wv * v",
+                magnitude: max_b,
+            });
+        }
+        let mut max_u = 0.0f64;
+        let mut max_wu = 0.0f64;
+        let mut max_wu_up = 0.0f64;
+        for i in 0..n_u {
+            s.wu[i] = p.wu[i];
+            s.wu_up[i] = p.wu[i] * p.u_pref[i];
+            s.lo[i] = p.u_min[i];
+            s.hi[i] = p.u_max[i];
+            max_u = max_u.max(p.u_min[i].abs()).max(p.u_max[i].abs());
+            max_wu = max_wu.max(p.wu[i]);
+            max_wu_up = grow(max_wu_up, s.wu_up[i]);
+        }
+        if max_wu > MAX_MAGNITUDE {
+            return Err(WlsError::BadlyScaled {
+                arg: "wu",
+                magnitude: max_wu,
+            });
+        }
+        if max_wu_up > MAX_MAGNITUDE {
+            return Err(WlsError::BadlyScaled {
+                arg: "wu * u_pref",
+                magnitude: max_wu_up,
+            });
+        }
+        let au = max_a.max(max_wu) * max_u;
+        if au > MAX_MAGNITUDE {
+            return Err(WlsError::BadlyScaled {
+                arg: "A * u_min, A * u_max",
+                magnitude: au,
+            });
+        }
+        for i in 0..n_u {
+            let mut c2 = s.wu[i] * s.wu[i];
+            for j in 0..n_v {
+                c2 += s.a[j][i] * s.a[j][i];
+            }
+            s.col_norm2[i] = c2;
+        }
+        Ok(s)
+    }
+
+    /// Residual `d = b - A u`: top `n_v` entries in `dt`, bottom `n_u` in `db`.
+    #[inline]
+    fn residual(
+        &self,
+        u: &[f64; MAX_INPUTS],
+        dt: &mut [f64; MAX_OBJECTIVES],
+        db: &mut [f64; MAX_INPUTS],
+    ) {
+        for j in 0..self.n_v {
+            let row = &self.a[j];
+            let mut acc = self.b[j];
+            for i in 0..self.n_u {
+                acc -= row[i] * u[i];
+            }
+            dt[j] = acc;
+        }
+        for i in 0..self.n_u {
+            db[i] = self.wu_up[i] - self.wu[i] * u[i];
+        }
+    }
+
+    fn solve(&self, p: &WlsProblem<'_>, max_iter: usize) -> Result<WlsSolution, WlsError> {
+        let (n_v, n_u) = (self.n_v, self.n_u);
+        let mut u = [0.0; MAX_INPUTS];
+        // Working set: 0 free, -1 at the lower bound, +1 at the upper bound.
+        let mut ws = [0i8; MAX_INPUTS];
+        match p.u_init {
+            Some(u0) => {
+                for i in 0..n_u {
+                    let x = u0[i].clamp(self.lo[i], self.hi[i]);
+                    u[i] = x;
+                    ws[i] = if x == self.lo[i] {
+                        -1
+                    } else if x == self.hi[i] {
+                        1
+                    } else {
+                        0
+                    };
+                }
+            }
+            None => {
+                for i in 0..n_u {
+                    // Midpoint without overflow; exact when the bounds are equal.
+                    u[i] = (0.5 * self.lo[i] + 0.5 * self.hi[i]).clamp(self.lo[i], self.hi[i]);
+                }
+            }
+        }
+        // An input with equal bounds is a constant: always in the working set, never released
+        // (its multiplier may have either sign).
+        for i in 0..n_u {
+            if self.lo[i] == self.hi[i] {
+                u[i] = self.lo[i];
+                ws[i] = -1;
+            }
+        }
+
+        let mut dt = [0.0; MAX_OBJECTIVES];
+        let mut db = [0.0; MAX_INPUTS];
+        let mut rhs = [0.0; MAX_OBJECTIVES];
+        let mut work = Work {
+            x: [0.0; MAX_INPUTS],
+            res_top: [0.0; MAX_OBJECTIVES],
+            res_bot: [0.0; MAX_INPUTS],
+            q: [[0.0; MAX_ROWS]; MAX_INPUTS],
+            taus: [0.0; MAX_INPUTS],
+            order: [0; MAX_ROWS],
+        };
+        let mut perp = [0.0; MAX_INPUTS];
+        // Anti-cycling: the input released at the last multiplier check, and one that must not
+        // be released at the next (it was released and at once blocked again with a zero step:
+        // its multiplier's sign was rounding noise).
+        let mut last_released = usize::MAX;
+        let mut keep = usize::MAX;
+        let mut free = [0usize; MAX_INPUTS];
+        let mut iterations = 0;
+        let mut converged = false;
+        let rows = (n_v + n_u) as f64;
+
+        while iterations < max_iter {
+            iterations += 1;
+            // Free subproblem in the free inputs themselves (not in a step from the current
+            // point, which would add the rounding error of the current point's magnitude):
+            // min ||A_F u_F - (b - A_B u_B)||, with rows of the fixed inputs' `Wu` dropped.
+            let mut n_f = 0;
+            for i in 0..n_u {
+                if ws[i] == 0 {
+                    free[n_f] = i;
+                    n_f += 1;
+                }
+            }
+            // Also the size of the terms that make up the right-hand side, the scale of its
+            // rounding error (the result may cancel to far less).
+            let mut rhs_terms2 = 0.0;
+            for j in 0..n_v {
+                let row = &self.a[j];
+                let mut acc = self.b[j];
+                let mut mag = self.b[j].abs();
+                for i in 0..n_u {
+                    if ws[i] != 0 {
+                        acc -= row[i] * u[i];
+                        mag += (row[i] * u[i]).abs();
+                    }
+                }
+                rhs[j] = acc;
+                rhs_terms2 += mag * mag;
+            }
+            self.solve_free(&free[..n_f], &rhs, &self.wu_up, &mut work)?;
+            let target = &work.x;
+
+            // Nearest bound the move to x would cross (min fraction, first index on ties).
+            let mut alpha = f64::INFINITY;
+            let mut blocking = usize::MAX;
+            let mut blocking_side = 0i8;
+            for &i in &free[..n_f] {
+                let (bound, side) = if target[i] < self.lo[i] {
+                    (self.lo[i], -1)
+                } else if target[i] > self.hi[i] {
+                    (self.hi[i], 1)
+                } else {
+                    continue;
+                };
+                let t = (bound - u[i]) / (target[i] - u[i]);
+                if t < alpha {
+                    alpha = t;
+                    blocking = i;
+                    blocking_side = side;
+                }
+            }
+
+            if blocking != usize::MAX {
+                let alpha = alpha.clamp(0.0, 1.0);
+                for &i in &free[..n_f] {
+                    u[i] = (u[i] + alpha * (target[i] - u[i])).clamp(self.lo[i], self.hi[i]);
+                }
+                u[blocking] = if blocking_side < 0 {
+                    self.lo[blocking]
+                } else {
+                    self.hi[blocking]
+                };
+                ws[blocking] = blocking_side;
+                if alpha == 0.0 && blocking == last_released {
+                    keep = blocking;
+                }
+                last_released = usize::MAX;
+                continue;
+            }
+
+            // Full move: inside the box by the test above. Residual of the subproblem's exact
+            // solution from the factorisation; the fixed inputs' `Wu` rows from the data.
+            for &i in &free[..n_f] {
+                u[i] = target[i];
+            }
+            dt[..n_v].copy_from_slice(&work.res_top[..n_v]);
+            for i in 0..n_u {
+                db[i] = if ws[i] == 0 {
+                    work.res_bot[i]
+                } else {
+                    self.wu_up[i] - self.wu[i] * u[i]
+                };
+            }
+
+            // Multipliers lambda_i = s_i A_i^T r of the working set. Rounding noise on lambda_i
+            // (first order, from the row-wise backward error of the factorisation and the direct
+            // evaluation of the fixed inputs' own rows):
+            //   c eps (||A_i|| ||r|| + ||P A_i|| (||d|| + ||A_F|| ||u_F||) + wu_i |Wu u_p - Wu u|_i)
+            // where ||d|| and the last term take the magnitudes of the terms summed, not of the
+            // (possibly cancelled) sums,
+            // with c = 4 (n_v + n_u); below minus that it counts as negative. Of the negative
+            // ones, the one with the largest first-order cost decrease lambda_i^2 / ||P A_i||^2
+            // is released.
+            if (0..n_u).all(|i| ws[i] == 0 || self.lo[i] == self.hi[i] || i == keep) {
+                converged = true;
+                break;
+            }
+            self.perp_norms(&free[..n_f], &ws, &work, &mut perp);
+            let r_norm = (sumsq(&dt[..n_v]) + sumsq(&db[..n_u])).sqrt();
+            let mut d2 = rhs_terms2;
+            let mut af2 = 0.0;
+            let mut x2 = 0.0;
+            for &i in &free[..n_f] {
+                d2 += self.wu_up[i] * self.wu_up[i];
+                af2 += self.col_norm2[i];
+                x2 += u[i] * u[i];
+            }
+            // sqrt(d2) + sqrt(af2 x2) <= sqrt(2 (d2 + af2 x2)): one square root.
+            let data_noise = (2.0 * (d2 + af2 * x2)).sqrt();
+            let c = MULTIPLIER_TOL_PER_ROW * rows * f64::EPSILON;
+            let mut best = 0.0;
+            let mut release = usize::MAX;
+            for i in 0..n_u {
+                if ws[i] == 0 || self.lo[i] == self.hi[i] || i == keep {
+                    continue;
+                }
+                let mut g = self.wu[i] * db[i];
+                for j in 0..n_v {
+                    g += self.a[j][i] * dt[j];
+                }
+                let lambda = f64::from(ws[i]) * g;
+                let tol = c
+                    * (self.col_norm2[i].sqrt() * r_norm
+                        + perp[i] * data_noise
+                        + self.wu[i] * (self.wu_up[i].abs() + (self.wu[i] * u[i]).abs()));
+                if lambda < -tol {
+                    let score = lambda / perp[i].max(f64::MIN_POSITIVE);
+                    if score < best {
+                        best = score;
+                        release = i;
+                    }
+                }
+            }
+            keep = usize::MAX;
+            if release == usize::MAX {
+                converged = true;
+                break;
+            }
+            ws[release] = 0;
+            last_released = release;
+        }
+
+        self.residual(&u, &mut dt, &mut db);
+        let cost = sumsq(&dt[..n_v]) + sumsq(&db[..n_u]);
+        let mut saturation = [Saturation::Free; MAX_INPUTS];
+        for i in 0..n_u {
+            if self.lo[i] == self.hi[i] {
+                // The side the input presses against: `A_i^T d > 0` means it would rise.
+                let mut g = self.wu[i] * db[i];
+                for j in 0..n_v {
+                    g += self.a[j][i] * dt[j];
+                }
+                ws[i] = if g > 0.0 { 1 } else { -1 };
+            }
+            saturation[i] = match ws[i] {
+                -1 => Saturation::Lower,
+                1 => Saturation::Upper,
+                _ if u[i] <= self.lo[i] => Saturation::Lower,
+                _ if u[i] >= self.hi[i] => Saturation::Upper,
+                _ => Saturation::Free,
+            };
+        }
+        Ok(WlsSolution {
+            u,
+            saturation,
+            n_u,
+            iterations,
+            converged,
+            cost,
+        })
+    }
+
+    /// Least-squares solution of the free inputs, `min_x ||A_F x - d||`, where `d` has the top
+    /// entries `dt` and, for free input `i`, the bottom entry `db[i]` (rows of `A` belonging to
+    /// the `Wu` entries of fixed inputs are dropped: they do not depend on `x`). Writes `x_i` to
+    /// `work.x[i]` for the free `i`, and the residual `d - A_F x` to `work.res_top` (top rows)
+    /// and `work.res_bot[i]` (free `i`). Fails if the condition estimate
+    /// `max|R_kk| / min|R_kk|` exceeds [`MAX_CONDITION`].
+    fn solve_free(
+        &self,
+        free: &[usize],
+        dt: &[f64; MAX_OBJECTIVES],
+        db: &[f64; MAX_INPUTS],
+        work: &mut Work,
+    ) -> Result<(), WlsError> {
+        let Work {
+            x: x_out,
+            res_top,
+            res_bot,
+            q,
+            taus,
+            order,
+        } = work;
+        let n_f = free.len();
+        if n_f == 0 {
+            res_top[..self.n_v].copy_from_slice(&dt[..self.n_v]);
+            return Ok(());
+        }
+        let n_v = self.n_v;
+        let m = n_v + n_f;
+
+        // Row order by decreasing max-norm over the free columns (insertion sort; m <= 16).
+        let mut key = [0.0f64; MAX_ROWS];
+        for j in 0..n_v {
+            let mut k = 0.0f64;
+            for &i in free {
+                k = k.max(self.a[j][i].abs());
+            }
+            key[j] = k;
+        }
+        for (k, &i) in free.iter().enumerate() {
+            key[n_v + k] = self.wu[i];
+        }
+        for r in 0..m {
+            let mut pos = r;
+            while pos > 0 && key[order[pos - 1]] < key[r] {
+                order[pos] = order[pos - 1];
+                pos -= 1;
+            }
+            order[pos] = r;
+        }
+
+        // Column-major work matrix (column k = free input free[perm[k]]) and right-hand side.
+        for col in q.iter_mut().take(n_f) {
+            col[..m].fill(0.0);
+        }
+        let mut c = [0.0f64; MAX_ROWS];
+        for (pos, &r) in order[..m].iter().enumerate() {
+            if r < n_v {
+                for (k, &i) in free.iter().enumerate() {
+                    q[k][pos] = self.a[r][i];
+                }
+                c[pos] = dt[r];
+            } else {
+                let k = r - n_v;
+                q[k][pos] = self.wu[free[k]];
+                c[pos] = db[free[k]];
+            }
+        }
+
+        // Householder QR with column pivoting; R overwrites the upper triangle of q.
+        let mut perm = [0usize; MAX_INPUTS];
+        for (k, p) in perm[..n_f].iter_mut().enumerate() {
+            *p = k;
+        }
+        let mut rdiag = [0.0f64; MAX_INPUTS];
+        for k in 0..n_f {
+            let mut best = k;
+            let mut best_sq = -1.0;
+            for (j, col) in q.iter().enumerate().take(n_f).skip(k) {
+                let sq: f64 = col[k..m].iter().map(|x| x * x).sum();
+                if sq > best_sq {
+                    best_sq = sq;
+                    best = j;
+                }
+            }
+            if best != k {
+                q.swap(k, best);
+                perm.swap(k, best);
+            }
+            let norm = best_sq.sqrt();
+            if norm.is_nan() || norm <= 0.0 {
+                return Err(WlsError::IllConditioned {
+                    condition_estimate: f64::INFINITY,
+                });
+            }
+            let x0 = q[k][k];
+            let alpha = if x0 >= 0.0 { -norm } else { norm };
+            let v0 = x0 - alpha;
+            // v^T v = 2 norm (norm + |x0|) = -2 alpha v0, no cancellation.
+            let tau = -1.0 / (alpha * v0); // 2 / v^T v
+            q[k][k] = v0;
+            let (head, tail) = q.split_at_mut(k + 1);
+            let v = &head[k];
+            for col in tail.iter_mut().take(n_f - k - 1) {
+                let mut s = 0.0;
+                for r in k..m {
+                    s += v[r] * col[r];
+                }
+                let f = s * tau;
+                for r in k..m {
+                    col[r] -= f * v[r];
+                }
+            }
+            let mut s = 0.0;
+            for r in k..m {
+                s += v[r] * c[r];
+            }
+            let f = s * tau;
+            for r in k..m {
+                c[r] -= f * v[r];
+            }
+            rdiag[k] = alpha;
+            taus[k] = tau;
+        }
+
+        let mut rmax = 0.0f64;
+        let mut rmin = f64::INFINITY;
+        for r in &rdiag[..n_f] {
+            rmax = rmax.max(r.abs());
+            rmin = rmin.min(r.abs());
+        }
+        let kappa = rmax / rmin;
+        if kappa.is_nan() || kappa > MAX_CONDITION {
+            return Err(WlsError::IllConditioned {
+                condition_estimate: kappa,
+            });
+        }
+
+        // Back substitution R x = c; x_out[free[perm[k]]] = x[k].
+        let mut x = [0.0f64; MAX_INPUTS];
+        for k in (0..n_f).rev() {
+            let mut acc = c[k];
+            for j in k + 1..n_f {
+                acc -= q[j][k] * x[j];
+            }
+            x[k] = acc / rdiag[k];
+        }
+        for k in 0..n_f {
+            let xi = x[k];
+            if !xi.is_finite() {
+                return Err(WlsError::IllConditioned {
+                    condition_estimate: kappa,
+                });
+            }
+            x_out[free[perm[k]]] = xi;
+        }
+
+        // Residual d - A_F x = Q [0; c_2], applying the reflections in reverse. Unlike
+        // `b - A u` evaluated afterwards, this does not cancel in the heavy rows (their residual
+        // is O(1/sqrt(gamma)) while `b` there is O(sqrt(gamma))): it keeps the row-wise accuracy of
+        // the factorisation, which is what makes the multipliers trustworthy at gamma = 1e10.
+        let mut w = [0.0f64; MAX_ROWS];
+        w[n_f..m].copy_from_slice(&c[n_f..m]);
+        for k in (0..n_f).rev() {
+            let v = &q[k];
+            let mut s = 0.0;
+            for r in k..m {
+                s += v[r] * w[r];
+            }
+            let f = s * taus[k];
+            for r in k..m {
+                w[r] -= f * v[r];
+            }
+        }
+        for (pos, &r) in order[..m].iter().enumerate() {
+            if r < n_v {
+                res_top[r] = w[pos];
+            } else {
+                res_bot[free[r - n_v]] = w[pos];
+            }
+        }
+        Ok(())
+    }
+
+    /// For each input `i` in the working set, `||P A_i||`: the part of column `i` of `A` outside
+    /// the span of the free columns (the factorisation's `Q^T A_i` below row `n_f`, and the
+    /// input's own `Wu` row, which no free column touches). It scales how far releasing `i` can
+    /// lower the cost (`lambda_i^2 / ||P A_i||^2` to first order) and how much rounding noise
+    /// the data put on `lambda_i`.
+    fn perp_norms(
+        &self,
+        free: &[usize],
+        ws: &[i8; MAX_INPUTS],
+        work: &Work,
+        perp: &mut [f64; MAX_INPUTS],
+    ) {
+        let (n_v, n_f) = (self.n_v, free.len());
+        let m = n_v + n_f;
+        for i in 0..self.n_u {
+            if ws[i] == 0 {
+                continue;
+            }
+            let mut y = [0.0f64; MAX_ROWS];
+            if n_f == 0 {
+                for j in 0..n_v {
+                    y[j] = self.a[j][i];
+                }
+            } else {
+                for (pos, &r) in work.order[..m].iter().enumerate() {
+                    if r < n_v {
+                        y[pos] = self.a[r][i];
+                    }
+                }
+                for k in 0..n_f {
+                    let v = &work.q[k];
+                    let mut s = 0.0;
+                    for r in k..m {
+                        s += v[r] * y[r];
+                    }
+                    let f = s * work.taus[k];
+                    for r in k..m {
+                        y[r] -= f * v[r];
+                    }
+                }
+            }
+            let tail: f64 = y[n_f..m].iter().map(|x| x * x).sum();
+            perp[i] = (tail + self.wu[i] * self.wu[i]).sqrt();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[allow(clippy::too_many_arguments)]
+    fn problem<'a>(
+        g: &'a [f64],
+        n_v: usize,
+        n_u: usize,
+        v: &'a [f64],
+        u_min: &'a [f64],
+        u_max: &'a [f64],
+        wv: &'a [f64],
+        wu: &'a [f64],
+        u_pref: &'a [f64],
+    ) -> WlsProblem<'a> {
+        WlsProblem {
+            g,
+            n_v,
+            n_u,
+            v,
+            u_min,
+            u_max,
+            wv,
+            wu,
+            u_pref,
+            u_init: None,
+        }
+    }
+
+    #[test]
+    fn scalar_matches_closed_form() {
+        // min (u - 1)^2 + gamma (2 u - 3)^2  ->  u = (1 + 6 gamma) / (1 + 4 gamma).
+        for gamma in [1e-3, 1.0, 1e6, 1e10] {
+            let p = problem(
+                &[2.0],
+                1,
+                1,
+                &[3.0],
+                &[-10.0],
+                &[10.0],
+                &[1.0],
+                &[1.0],
+                &[1.0],
+            );
+            let s = wls_alloc(
+                &p,
+                &WlsSettings {
+                    gamma,
+                    max_iter: 10,
+                },
+            )
+            .unwrap();
+            let expect = (1.0 + 6.0 * gamma) / (1.0 + 4.0 * gamma);
+            assert!(
+                (s.u()[0] - expect).abs() <= 4.0 * f64::EPSILON * expect,
+                "{gamma}"
+            );
+            assert!(s.converged);
+            assert_eq!(s.saturation(), &[Saturation::Free]);
+        }
+    }
+
+    #[test]
+    fn scalar_saturates_at_upper_bound() {
+        let p = problem(
+            &[2.0],
+            1,
+            1,
+            &[3.0],
+            &[-1.0],
+            &[1.0],
+            &[1.0],
+            &[1.0],
+            &[0.0],
+        );
+        let s = wls_alloc(&p, &WlsSettings::default()).unwrap();
+        assert_eq!(s.u(), &[1.0]);
+        assert_eq!(s.saturation(), &[Saturation::Upper]);
+        assert!(s.converged);
+        // From the optimum as a warm start: one iteration confirms it.
+        let p = WlsProblem {
+            u_init: Some(&[5.0]),
+            ..p
+        };
+        let s = wls_alloc(&p, &WlsSettings::default()).unwrap();
+        assert_eq!((s.u()[0], s.iterations, s.converged), (1.0, 1, true));
+    }
+
+    #[test]
+    fn empty_problem() {
+        let p = problem(&[], 0, 0, &[], &[], &[], &[], &[], &[]);
+        let s = wls_alloc(&p, &WlsSettings::default()).unwrap();
+        assert!(s.u().is_empty() && s.converged && s.cost == 0.0);
+        // No objectives: u = clip(u_pref).
+        let p = problem(
+            &[],
+            0,
+            2,
+            &[],
+            &[-1.0, -1.0],
+            &[1.0, 1.0],
+            &[],
+            &[1.0, 3.0],
+            &[0.5, 7.0],
+        );
+        let s = wls_alloc(&p, &WlsSettings::default()).unwrap();
+        assert_eq!(s.u(), &[0.5, 1.0]);
+    }
+
+    #[test]
+    fn qr_solves_known_least_squares() {
+        // Free subproblem of a 2 x 2 with everything free, checked against the normal equations
+        // solved by hand: A = [[1, 2], [3, 4], [1, 0], [0, 1]], d = [1, 2, 0, 0].
+        let p = problem(
+            &[1.0, 2.0, 3.0, 4.0],
+            2,
+            2,
+            &[1.0, 2.0],
+            &[-1e9, -1e9],
+            &[1e9, 1e9],
+            &[1.0, 1.0],
+            &[1.0, 1.0],
+            &[0.0, 0.0],
+        );
+        let s = wls_alloc(
+            &p,
+            &WlsSettings {
+                gamma: 1.0,
+                max_iter: 5,
+            },
+        )
+        .unwrap();
+        // A^T A = [[11, 14], [14, 21]], A^T d = [7, 10]; det = 35.
+        let expect = [
+            (21.0 * 7.0 - 14.0 * 10.0) / 35.0,
+            (11.0 * 10.0 - 14.0 * 7.0) / 35.0,
+        ];
+        for (got, want) in s.u().iter().zip(expect) {
+            assert!((got - want).abs() < 1e-15, "{:?}", s.u());
+        }
+        assert_eq!(s.iterations, 1);
+    }
+
+    #[test]
+    fn error_messages_name_the_argument() {
+        let e = WlsError::NonPositiveWeight {
+            arg: "wu",
+            index: 2,
+            value: 0.0,
+        };
+        assert!(e.to_string().contains("`wu[2]`"));
+        let e = WlsError::InvertedBounds {
+            index: 1,
+            u_min: 2.0,
+            u_max: 1.0,
+        };
+        assert!(e.to_string().contains("`u_min[1]`"));
+        let e = WlsError::IllConditioned {
+            condition_estimate: 1e20,
+        };
+        assert!(e.to_string().contains("singular"));
+    }
+}

@@ -1,0 +1,180 @@
+//! Outer loop (paper, Sec. II-A, eq. 3; Smeur et al., "Incremental control and guidance of hybrid
+//! aircraft applied to a tailsitter UAV", JGCD 2020): position and velocity errors give a
+//! linear-acceleration reference; INDI on the filtered measured acceleration gives increments of
+//! roll, pitch and thrust, allocated by WLS (paper, eq. 5) so that the throttle falls to zero by
+//! itself wherever the updraft carries the aircraft (its lower bound is 0). The heading reference
+//! points at a virtual waypoint upstream on the jet's centre line (paper, eq. 2).
+
+use crate::allocation::{WlsError, WlsProblem, WlsSettings, wls_alloc};
+use crate::config::OuterParams;
+use nalgebra::{Matrix3, Vector3};
+
+/// What the outer loop asks of the inner loop.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AttitudeThrustReference {
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    /// NED yaw (0 = nose upstream, positive = nose right).
+    pub yaw_rad: f64,
+    /// Thrust in thrust units (0..thrust_units_full).
+    pub thrust: f64,
+    /// The WLS saw thrust at its lower bound (0): the updraft carries the aircraft.
+    pub thrust_saturated_low: bool,
+}
+
+/// Inputs of one outer-loop evaluation (all filtered where the INDI law needs it).
+#[derive(Debug, Clone, Copy)]
+pub struct OuterInputs {
+    pub setpoint_t: Vector3<f64>,
+    pub position_t: Vector3<f64>,
+    pub velocity_t: Vector3<f64>,
+    /// Filtered measured acceleration over ground, tunnel frame.
+    pub accel_filtered_t: Vector3<f64>,
+    /// Filtered roll, pitch (rad) and thrust (units): the base of the increments.
+    pub roll_filtered: f64,
+    pub pitch_filtered: f64,
+    pub thrust_filtered: f64,
+    /// Body x axis in the tunnel frame (thrust direction).
+    pub body_x_t: Vector3<f64>,
+    pub airspeed_mps: f64,
+    pub gravity_mps2: f64,
+}
+
+/// Linear-acceleration reference of eq. 3 with the reference implementation's bounds.
+pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> {
+    let e = i.setpoint_t - i.position_t;
+    let mut speed_sp = Vector3::new(
+        p.pos_gain_horizontal * e.x,
+        p.pos_gain_horizontal * e.y,
+        p.pos_gain_vertical * e.z,
+    );
+    let n = speed_sp.norm();
+    if n > p.max_speed_mps {
+        speed_sp *= p.max_speed_mps / n;
+    }
+    let dv = speed_sp - i.velocity_t;
+    let mut a = Vector3::new(
+        p.speed_gain_horizontal * dv.x,
+        p.speed_gain_horizontal * dv.y,
+        p.speed_gain_vertical * dv.z,
+    );
+    let max_h = p.max_accel_horizontal_base_mps2
+        + p.max_accel_horizontal_per_airspeed * i.airspeed_mps.max(0.0);
+    let h = a.x.hypot(a.y);
+    if h > max_h {
+        a.x *= max_h / h;
+        a.y *= max_h / h;
+    }
+    a.z =
+        a.z.clamp(-p.max_accel_vertical_mps2, p.max_accel_vertical_mps2);
+    a
+}
+
+/// Angle of the air's flow above the horizon (rad), as the aircraft can estimate it: the angle of
+/// attack that gives the measured specific force at the measured airspeed (configured lift
+/// model), less the pitch. Holding position over ground, the air-relative flight path is minus
+/// the flow angle and pitch = alpha + flight path.
+pub fn flow_angle_estimate(p: &OuterParams, i: &OuterInputs, specific_force: f64) -> f64 {
+    let v = i.airspeed_mps.max(1.0);
+    let alpha = p.zero_lift_alpha_rad + specific_force / (p.lift_accel_per_rad_per_v2 * v * v);
+    alpha - i.pitch_filtered
+}
+
+/// Outer-loop control effectiveness: rows x, y, z acceleration (tunnel); columns roll (rad),
+/// pitch (rad), thrust (units). Roll tilts the measured specific force sideways. Pitch changes
+/// the angle of attack: lift (normal to the flow, tilted forward by the flow angle) and drag
+/// (along the flow) change with it — in a strong updraft pitching up pushes the aircraft forward,
+/// the only handle on x once the throttle has reached zero. Thrust acts along body x.
+#[rustfmt::skip]
+pub fn effectiveness(p: &OuterParams, i: &OuterInputs) -> Matrix3<f64> {
+    let specific = i.accel_filtered_t + Vector3::new(0.0, 0.0, i.gravity_mps2);
+    let f = specific.norm().max(0.5 * i.gravity_mps2);
+    let v = i.airspeed_mps.max(1.0);
+    let dlift = p.lift_accel_per_rad_per_v2 * v * v;
+    let ddrag = p.drag_per_lift_per_rad * f;
+    let (s_f, c_f) = flow_angle_estimate(p, i, f).sin_cos();
+    let (s_phi, c_phi) = i.roll_filtered.sin_cos();
+    let t = i.body_x_t * p.thrust_accel_per_unit;
+    Matrix3::new(
+        0.0,        (dlift * s_f - ddrag * c_f) * c_phi, t.x,
+        -f * c_phi, 0.0,                                 t.y,
+        -f * s_phi, (dlift * c_f + ddrag * s_f) * c_phi, t.z,
+    )
+}
+
+/// One outer-loop step: the attitude and thrust references.
+pub fn step(
+    p: &OuterParams,
+    i: &OuterInputs,
+    warm: &mut [f64; 3],
+) -> Result<AttitudeThrustReference, WlsError> {
+    let a_ref = acceleration_reference(p, i);
+    let mut err = a_ref - i.accel_filtered_t;
+    for k in 0..3 {
+        let l = p.accel_error_limit_mps2[k];
+        err[k] = err[k].clamp(-l, l);
+    }
+    let g = effectiveness(p, i);
+    let g_row_major = [
+        g[(0, 0)],
+        g[(0, 1)],
+        g[(0, 2)],
+        g[(1, 0)],
+        g[(1, 1)],
+        g[(1, 2)],
+        g[(2, 0)],
+        g[(2, 1)],
+        g[(2, 2)],
+    ];
+    let bank = p.max_bank_deg.to_radians();
+    let u_min = [
+        -bank - i.roll_filtered,
+        p.min_pitch_deg.to_radians() - i.pitch_filtered,
+        -i.thrust_filtered,
+    ];
+    let u_max = [
+        bank - i.roll_filtered,
+        p.max_pitch_deg.to_radians() - i.pitch_filtered,
+        p.thrust_units_full - i.thrust_filtered,
+    ];
+    // Preferred increments: roll and pitch back to level, thrust just below zero.
+    let u_pref = [
+        -i.roll_filtered,
+        -i.pitch_filtered,
+        p.preferred_thrust_increment,
+    ];
+    let mut init = *warm;
+    for k in 0..3 {
+        init[k] = init[k].clamp(u_min[k].min(u_max[k]), u_max[k].max(u_min[k]));
+    }
+    let sol = wls_alloc(
+        &WlsProblem {
+            g: &g_row_major,
+            n_v: 3,
+            n_u: 3,
+            v: err.as_slice(),
+            u_min: &u_min,
+            u_max: &u_max,
+            wv: &p.wv,
+            wu: &p.wu,
+            u_pref: &u_pref,
+            u_init: Some(&init),
+        },
+        &WlsSettings {
+            gamma: p.gamma,
+            max_iter: p.max_iterations,
+        },
+    )?;
+    let du = sol.u();
+    warm.copy_from_slice(du);
+    let yaw_t = (-i.position_t.y).atan2(p.heading_waypoint_upstream_m - i.position_t.x);
+    let thrust = (i.thrust_filtered + du[2]).clamp(0.0, p.thrust_units_full);
+    Ok(AttitudeThrustReference {
+        roll_rad: i.roll_filtered + du[0],
+        pitch_rad: i.pitch_filtered + du[1],
+        // Tunnel yaw is positive to the left; NED yaw positive to the right.
+        yaw_rad: -yaw_t,
+        thrust,
+        thrust_saturated_low: thrust <= 1e-9 * p.thrust_units_full,
+    })
+}

@@ -1,0 +1,334 @@
+//! A closed-loop flight: plant + autopilot + schedules + cost, ticked at the plant's rate.
+
+use crate::cost::{CostGains, CostTerms};
+use crate::schedule::Schedule;
+use aosoar_autopilot::{Autopilot, AutopilotError, Commands, ControllerConfig, Measurements};
+use aosoar_config::ConfigError;
+use aosoar_plant::actuators::{ActuatorCommand, Actuators};
+use aosoar_plant::aero::Surfaces;
+use aosoar_plant::config::PlantConfig;
+use aosoar_plant::plant::{FlightEnd, Plant, hover_start};
+use aosoar_plant::sensors::SensorReadings;
+use aosoar_plant::trim::powered;
+use aosoar_wind::WindSource;
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// Slopes from schedules are applied in steps of this size (deg): a ramp moving every tick would
+/// otherwise rebuild the ramp's collider every tick.
+pub const SLOPE_QUANTUM_DEG: f64 = 0.01;
+
+/// Setpoints must keep this far from the jet's edges, the ramp and the nozzle (m): about half
+/// the span, so that a held setpoint cannot put a wing outside the jet or into a wall.
+pub const SETPOINT_MARGIN_M: f64 = 0.3;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum FlightError {
+    Config(ConfigError),
+    Autopilot(AutopilotError),
+    Setpoint(String),
+}
+
+impl std::fmt::Display for FlightError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Config(e) => write!(f, "{e}"),
+            Self::Autopilot(e) => write!(f, "{e}"),
+            Self::Setpoint(s) => write!(f, "setpoint: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for FlightError {}
+
+impl From<ConfigError> for FlightError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<AutopilotError> for FlightError {
+    fn from(e: AutopilotError) -> Self {
+        Self::Autopilot(e)
+    }
+}
+
+/// Everything a flight is made of except its seed and start.
+#[derive(Clone)]
+pub struct Setup {
+    pub plant: Arc<PlantConfig>,
+    pub controller: ControllerConfig,
+    pub wind: WindSource,
+    pub jet_speed_mps: Schedule,
+    pub slope_deg: Schedule,
+    pub cost_gains: CostGains,
+    pub turbulence: bool,
+}
+
+/// One tick's record (truth and what the autopilot did), for logs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Sample {
+    pub time_s: f64,
+    pub position_m: [f64; 3],
+    pub velocity_mps: [f64; 3],
+    /// Roll, pitch, yaw (rad) relative to the local NED frame.
+    pub euler_rad: [f64; 3],
+    pub omega_rad_s: [f64; 3],
+    pub throttle_pct: f64,
+    /// Elevator, left aileron, right aileron, rudder (rad), actual.
+    pub surfaces_rad: [f64; 4],
+    pub airspeed_mps: f64,
+    pub jet_speed_mps: f64,
+    pub slope_deg: f64,
+    pub setpoint_m: [f64; 3],
+    pub wind_mps: [f64; 3],
+}
+
+pub struct Flight {
+    setup: Setup,
+    plant: Plant,
+    autopilot: Autopilot,
+    last_commands: Commands,
+    window: CostTerms,
+    total: CostTerms,
+    ended: Option<FlightEnd>,
+}
+
+fn measurements(r: &SensorReadings, time_s: f64) -> Measurements {
+    let q = r.mocap_attitude.quaternion();
+    Measurements {
+        time_s,
+        gyro_rad_s: r.gyro_rad_s.into(),
+        accel_mps2: r.accel_mps2.into(),
+        airspeed_mps: r.airspeed_mps,
+        mocap_position_m: r.mocap_position_m.into(),
+        mocap_attitude_wxyz: [q.w, q.i, q.j, q.k],
+        mocap_time_s: r.mocap_time_s,
+    }
+}
+
+fn actuator_command(c: &Commands) -> ActuatorCommand {
+    ActuatorCommand {
+        surfaces: Surfaces {
+            elevator: c.elevator_rad,
+            aileron_left: c.aileron_left_rad,
+            aileron_right: c.aileron_right_rad,
+            rudder: c.rudder_rad,
+        },
+        throttle: c.throttle,
+    }
+}
+
+fn quantised(slope_deg: f64) -> f64 {
+    (slope_deg / SLOPE_QUANTUM_DEG).round() * SLOPE_QUANTUM_DEG
+}
+
+impl Flight {
+    /// A flight starting trimmed (for the local wind, throttle free but at least 0) at `start`,
+    /// holding `start` as its setpoint.
+    pub fn new(setup: Setup, start_m: [f64; 3], seed: u64) -> Result<Self, FlightError> {
+        let jet = setup.jet_speed_mps.value(0.0);
+        let slope = quantised(setup.slope_deg.value(0.0));
+        if jet <= 0.0 {
+            return Err(FlightError::Setpoint(
+                "a flight needs a jet (speed > 0) at its start".into(),
+            ));
+        }
+        let initial = Self::trimmed_start(&setup, start_m, jet, slope)?;
+        let mut plant = Plant::new(setup.plant.clone(), &setup.wind, initial, jet, slope, seed)?;
+        plant.set_turbulence(setup.turbulence);
+        let autopilot = Autopilot::new(setup.controller, setup.plant.simulation.gravity_mps2);
+        let mut f = Self {
+            setup,
+            plant,
+            autopilot,
+            last_commands: Commands::default(),
+            window: CostTerms::default(),
+            total: CostTerms::default(),
+            ended: None,
+        };
+        f.check_setpoint(start_m)?;
+        let c = Commands {
+            elevator_rad: initial.actuators.surfaces.elevator,
+            throttle: initial.actuators.throttle,
+            ..Default::default()
+        };
+        let m = measurements(f.plant.readings(), 0.0);
+        f.autopilot.reset(&m, &c, start_m)?;
+        f.last_commands = c;
+        Ok(f)
+    }
+
+    fn trimmed_start(
+        setup: &Setup,
+        start_m: [f64; 3],
+        jet: f64,
+        slope: f64,
+    ) -> Result<aosoar_plant::InitialState, FlightError> {
+        let mut s = setup.wind.sampler();
+        s.set_conditions(jet, slope);
+        let w = s.mean(start_m).velocity;
+        let airspeed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+        let gamma = (-w[2]).atan2(-w[0]);
+        let t = powered(&setup.plant, airspeed, gamma).map_err(|e| {
+            FlightError::Setpoint(format!(
+                "no trimmed start at {start_m:?} ({airspeed:.2} m/s wind): {e}"
+            ))
+        })?;
+        Ok(hover_start(
+            Vector3::from(start_m),
+            t.pitch_rad,
+            t.elevator_rad,
+            t.throttle.clamp(0.0, 1.0),
+        ))
+    }
+
+    /// Refuse setpoints outside the jet, in solids or non-finite; the flight is unchanged then.
+    pub fn check_setpoint(&self, sp: [f64; 3]) -> Result<(), FlightError> {
+        if !sp.iter().all(|v| v.is_finite()) {
+            return Err(FlightError::Setpoint(format!("{sp:?} is not finite")));
+        }
+        let g = &self.setup.plant.tunnel;
+        let slope = self.plant.slope_deg();
+        let m = SETPOINT_MARGIN_M;
+        let [x, y, z] = sp;
+        let half = 0.5 * g.nozzle_width_m - m;
+        let ground = g
+            .ramp_surface_z(x, slope)
+            .unwrap_or(if x < g.ramp_top_edge(slope).0 {
+                g.floor_z()
+            } else {
+                0.0
+            });
+        let mut s = self.setup.wind.sampler();
+        s.set_conditions(self.plant.jet_speed_mps().max(1.0), slope);
+        let top = s.jet_upper_edge_z(x) - m;
+        let x_min = -g.hall_length_m + 1.0;
+        if !(x <= -m && x >= x_min) {
+            return Err(FlightError::Setpoint(format!(
+                "x = {x} m is outside the jet's reach [{x_min}, {}] m",
+                -m
+            )));
+        }
+        if y.abs() > half {
+            return Err(FlightError::Setpoint(format!(
+                "y = {y} m is outside the jet's core |y| <= {half} m"
+            )));
+        }
+        if z < ground + m || z > top {
+            return Err(FlightError::Setpoint(format!(
+                "z = {z} m at x = {x} m is outside the jet's core [{:.3}, {top:.3}] m",
+                ground + m
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn set_setpoint(&mut self, sp: [f64; 3]) -> Result<(), FlightError> {
+        self.check_setpoint(sp)?;
+        self.autopilot.set_setpoint(sp)?;
+        Ok(())
+    }
+
+    pub fn setpoint(&self) -> [f64; 3] {
+        self.autopilot.setpoint()
+    }
+
+    /// One 500 Hz tick; returns why the flight ended, if it did.
+    pub fn tick(&mut self) -> Result<Option<FlightEnd>, FlightError> {
+        if self.ended.is_some() {
+            return Ok(self.ended);
+        }
+        let t = self.plant.time_s();
+        let jet = self.setup.jet_speed_mps.value(t);
+        let slope = quantised(self.setup.slope_deg.value(t));
+        if jet != self.plant.jet_speed_mps() || slope != self.plant.slope_deg() {
+            self.plant.set_conditions(jet, slope)?;
+        }
+        let m = measurements(self.plant.readings(), t);
+        let c = self.autopilot.step(&m)?;
+        self.last_commands = c;
+        self.ended = self.plant.step(&actuator_command(&c));
+        let v = self.autopilot.estimate().velocity_t;
+        let throttle_pct = 100.0 * c.throttle;
+        self.window.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
+        self.total.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
+        Ok(self.ended)
+    }
+
+    /// Fly `seconds` (or until the flight ends), calling `each` after every tick.
+    pub fn run(
+        &mut self,
+        seconds: f64,
+        mut each: impl FnMut(&Flight),
+    ) -> Result<Option<FlightEnd>, FlightError> {
+        let ticks = (seconds / self.plant.dt_s()).round() as u64;
+        for _ in 0..ticks {
+            let end = self.tick()?;
+            each(self);
+            if end.is_some() {
+                return Ok(end);
+            }
+        }
+        Ok(None)
+    }
+
+    /// The cost terms since the last call (the decision window), reset.
+    pub fn take_window(&mut self) -> CostTerms {
+        std::mem::take(&mut self.window)
+    }
+
+    pub fn window(&self) -> &CostTerms {
+        &self.window
+    }
+
+    pub fn total(&self) -> &CostTerms {
+        &self.total
+    }
+
+    pub fn cost_gains(&self) -> &CostGains {
+        &self.setup.cost_gains
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    pub fn autopilot(&self) -> &Autopilot {
+        &self.autopilot
+    }
+
+    pub fn ended(&self) -> Option<FlightEnd> {
+        self.ended
+    }
+
+    pub fn commands(&self) -> &Commands {
+        &self.last_commands
+    }
+
+    pub fn sample(&self) -> Sample {
+        let s = self.plant.state();
+        let (r, p, y) = s.euler();
+        let a: &Actuators = self.plant.actuators();
+        let w = self.plant.wind_at_aircraft();
+        Sample {
+            time_s: self.plant.time_s(),
+            position_m: s.position_t.into(),
+            velocity_mps: s.velocity_t.into(),
+            euler_rad: [r, p, y],
+            omega_rad_s: s.omega_b.into(),
+            throttle_pct: 100.0 * self.last_commands.throttle,
+            surfaces_rad: [
+                a.surfaces.elevator,
+                a.surfaces.aileron_left,
+                a.surfaces.aileron_right,
+                a.surfaces.rudder,
+            ],
+            airspeed_mps: self.plant.airspeed_mps(),
+            jet_speed_mps: self.plant.jet_speed_mps(),
+            slope_deg: self.plant.slope_deg(),
+            setpoint_m: self.setpoint(),
+            wind_mps: (w.mean_t + w.gust_t).into(),
+        }
+    }
+}
