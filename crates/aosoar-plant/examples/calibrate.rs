@@ -137,11 +137,9 @@ fn main() {
         let band = band_thickness(
             &polar,
             &s,
-            &cfg.tunnel,
-            slope,
-            x_top,
+            x_top + PROBE_AHEAD_OF_EDGE_M,
+            z_top + h_edge,
             0.1,
-            &SearchWindow::default(),
         );
         let mean_x = stable.iter().map(|e| e.x_m - x_top).sum::<f64>() / stable.len().max(1) as f64;
         println!(

@@ -109,29 +109,28 @@ pub fn soaring_equilibria(
     out
 }
 
-/// Height range (m) at `x` over which |excess updraft| < `tolerance_mps`, within the window:
-/// the thickness of the feasible band (paper, Sec. V: 10-20 cm).
+/// Thickness (m) of the feasible band through the equilibrium at (`x`, `z_center`): the
+/// contiguous height range around it over which |excess updraft| < `tolerance_mps` (paper,
+/// Sec. V: 10-20 cm at 0.1 m/s), scanned in 2 mm steps up to 1 m either way.
 pub fn band_thickness(
     polar: &GlidePolar,
     wind: &WindSampler,
-    geometry: &TunnelGeometry,
-    slope_deg: f64,
     x: f64,
+    z_center: f64,
     tolerance_mps: f64,
-    window: &SearchWindow,
 ) -> f64 {
-    let (_, z_top) = geometry.ramp_top_edge(slope_deg);
-    let ground = geometry
-        .ramp_surface_z(x, slope_deg)
-        .unwrap_or(z_top.min(0.0));
-    let z0 = ground.max(geometry.floor_z()) + window.clearance_m;
     let dz = 0.002;
-    let n = ((z_top + window.above_m - z0) / dz) as usize;
-    (0..n)
-        .filter(|&i| {
-            let e = excess_updraft(polar, wind, x, 0.0, z0 + i as f64 * dz);
-            e.is_finite() && e.abs() < tolerance_mps
-        })
-        .count() as f64
-        * dz
+    let inside = |z: f64| {
+        let e = excess_updraft(polar, wind, x, 0.0, z);
+        e.is_finite() && e.abs() < tolerance_mps
+    };
+    let extent = |dir: f64| {
+        (1..=500)
+            .take_while(|&i| inside(z_center + dir * i as f64 * dz))
+            .count()
+    };
+    if !inside(z_center) {
+        return 0.0;
+    }
+    (1 + extent(1.0) + extent(-1.0)) as f64 * dz
 }

@@ -165,20 +165,12 @@ fn equilibria_lie_near_the_top_edge_in_a_thin_band() {
     );
     let mut s = wind().sampler();
     s.set_conditions(8.5, 23.2);
-    let (x_top, _) = c.tunnel.ramp_top_edge(23.2);
+    let (x_top, z_top) = c.tunnel.ramp_top_edge(23.2);
     for dx in [0.3, 0.5, 0.8] {
-        if !pts.iter().any(|p| (p.0 - dx).abs() < 0.011) {
+        let Some(p) = pts.iter().find(|p| (p.0 - dx).abs() < 0.011) else {
             continue;
-        }
-        let band = band_thickness(
-            polar(),
-            &s,
-            &c.tunnel,
-            23.2,
-            x_top + dx,
-            0.1,
-            &SearchWindow::default(),
-        );
+        };
+        let band = band_thickness(polar(), &s, x_top + p.0, z_top + p.1, 0.1);
         println!("band at {dx:+.1} m from the edge: {:.1} cm", 100.0 * band);
         assert!((0.05..=0.30).contains(&band), "band {band} m at {dx}");
     }
