@@ -9,7 +9,7 @@ y to the left seen from an aircraft facing the wind), metres, seconds, m/s; angl
 where a name ends in ``_deg``.
 """
 
-from . import physics
+from . import control, physics
 
-__all__ = ["physics"]
+__all__ = ["control", "physics"]
 __version__ = "0.1.0"

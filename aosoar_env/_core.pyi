@@ -43,3 +43,26 @@ def trim(
     airspeed: float, gamma_deg: float | None = None, config: str | None = None
 ) -> dict[str, float]: ...
 def check_config(config: str) -> None: ...
+def wls_alloc(
+    g: npt.NDArray[np.float64],
+    v: _F,
+    u_min: _F,
+    u_max: _F,
+    wv: _F | None = None,
+    wu: _F | None = None,
+    u_pref: _F | None = None,
+    gamma: float = 1e6,
+    u_init: _F | None = None,
+    max_iter: int = 100,
+) -> tuple[_F, dict[str, object]]: ...
+def fly(
+    setpoint: list[float],
+    seconds: float,
+    wind_speed: float,
+    slope_deg: float,
+    seed: int = 0,
+    turbulence: bool = True,
+    every: int = 1,
+    start: list[float] | None = None,
+    config: str | None = None,
+) -> dict[str, object]: ...

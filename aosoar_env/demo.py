@@ -36,12 +36,14 @@ def main(argv: list[str] | None = None) -> int:
         f"\nZero-throttle equilibria at {args.wind_speed} m/s, {args.slope_deg} deg:"
         f" {stable.sum()} stable points; top edge at x={x_top:.2f}, z={z_top:.2f} m"
     )
-    if stable.any():
-        dx = eq.x[stable] - x_top
-        dz = eq.z[stable] - z_top
+    # The soaring window of issue #2: 1 m behind to 1.5 m ahead of the edge, up to 1.5 m above it.
+    dx, dz = eq.x - x_top, eq.z - z_top
+    window = stable & (dx >= -1.0) & (dx <= 1.5) & (dz >= 0.0) & (dz <= 1.5)
+    if window.any():
         print(
-            f"  relative to the top edge: x from {dx.min():+.2f} to {dx.max():+.2f} m,"
-            f" z from {dz.min():+.2f} to {dz.max():+.2f} m"
+            f"  {window.sum()} of them within 1 m behind to 1.5 m ahead of the edge and 1.5 m"
+            f" above it: x from {dx[window].min():+.2f} to {dx[window].max():+.2f} m,"
+            f" z from {dz[window].min():+.2f} to {dz[window].max():+.2f} m relative to the edge"
         )
     polar_png = plots.glide_polar(os.path.join(args.out, "glide_polar.png"))
     map_png = plots.excess_updraft_map(

@@ -23,6 +23,7 @@ __all__ = [
     "Equilibria",
     "check_config",
     "excess_updraft",
+    "fly",
     "ramp_top_edge",
     "sink_rate",
     "soaring_equilibria",
@@ -183,6 +184,39 @@ def trim(airspeed: float, gamma_deg: float | None = None, config: PathLike | Non
     level flight, e.g. holding position in the bare jet). Keys: airspeed, alpha_deg, pitch_deg,
     elevator_deg, throttle_pct, gamma_deg, sink_rate."""
     return _core.trim(float(airspeed), gamma_deg, _config(config))
+
+
+def fly(
+    setpoint,
+    seconds: float,
+    *,
+    wind_speed: float,
+    slope_deg: float,
+    seed: int = 0,
+    turbulence: bool = True,
+    every: int = 1,
+    start=None,
+    config: PathLike | None = None,
+) -> dict:
+    """Fly the closed loop (the 6-DOF plant and the paper's INDI + WLS autopilot at 500 Hz)
+    holding ``setpoint`` (tunnel frame, m) for ``seconds``, starting trimmed at ``start``
+    (default: the setpoint). Returns numpy arrays sampled every ``every`` control ticks — time,
+    x/y/z, vx/vy/vz, setpoint_x/y/z, roll/pitch/yaw_deg, p/q/r, elevator/aileron_left/
+    aileron_right/rudder_deg, throttle_pct, airspeed, jet_speed, slope_deg — plus
+    ``mean_cost_terms`` (the AOSearch cost and its terms over the flight) and ``end`` (None, or
+    why the flight ended). 30 min at every=1 is 900,000 samples per array: decimate long flights.
+    """
+    return _core.fly(
+        [float(c) for c in setpoint],
+        float(seconds),
+        float(wind_speed),
+        float(slope_deg),
+        int(seed),
+        bool(turbulence),
+        int(every),
+        None if start is None else [float(c) for c in start],
+        _config(config),
+    )
 
 
 def check_config(config: PathLike) -> None:

@@ -40,6 +40,7 @@ pub struct OuterParams {
     pub lift_accel_per_rad_per_v2: f64,
     pub zero_lift_alpha_rad: f64,
     pub drag_per_lift_per_rad: f64,
+    pub pitch_x_gain: f64,
     pub thrust_accel_per_unit: f64,
     pub thrust_units_full: f64,
     pub wv: [f64; 3],
@@ -189,6 +190,7 @@ impl ControllerConfig {
             0.0,
             10.0,
         )?;
+        check_range(&k("pitch_x_gain"), o.pitch_x_gain, 0.0, 10.0)?;
         check_positive(&k("thrust_accel_per_unit"), o.thrust_accel_per_unit, 1.0)?;
         check_positive(&k("thrust_units_full"), o.thrust_units_full, 1e6)?;
         for (i, v) in o.wv.iter().enumerate() {

@@ -81,10 +81,13 @@ pub fn flow_angle_estimate(p: &OuterParams, i: &OuterInputs, specific_force: f64
 }
 
 /// Outer-loop control effectiveness: rows x, y, z acceleration (tunnel); columns roll (rad),
-/// pitch (rad), thrust (units). Roll tilts the measured specific force sideways. Pitch changes
-/// the angle of attack: lift (normal to the flow, tilted forward by the flow angle) and drag
-/// (along the flow) change with it — in a strong updraft pitching up pushes the aircraft forward,
-/// the only handle on x once the throttle has reached zero. Thrust acts along body x.
+/// pitch (rad), thrust (units). Roll tilts the measured specific force sideways; thrust acts along
+/// body x. Pitch changes the angle of attack and so lift (normal to the flow, tilted forward by
+/// the flow angle) and drag (along it): that is the z entry. For x the instantaneous effect in a
+/// strong updraft is forward (the tilted lift), but over the outer loop's bandwidth pitching up
+/// makes the aircraft climb out of the surplus that pushes it and so slows it; with the
+/// instantaneous sign a zero-throttle hold runs away upstream (docs/control.md). The x entry is
+/// therefore the reference implementation's: the body tilting the measured specific force back.
 #[rustfmt::skip]
 pub fn effectiveness(p: &OuterParams, i: &OuterInputs) -> Matrix3<f64> {
     let specific = i.accel_filtered_t + Vector3::new(0.0, 0.0, i.gravity_mps2);
@@ -95,8 +98,11 @@ pub fn effectiveness(p: &OuterParams, i: &OuterInputs) -> Matrix3<f64> {
     let (s_f, c_f) = flow_angle_estimate(p, i, f).sin_cos();
     let (s_phi, c_phi) = i.roll_filtered.sin_cos();
     let t = i.body_x_t * p.thrust_accel_per_unit;
+    // x against pitch: the measured specific force tilted by the body, as in the reference
+    // implementation's hybrid guidance (Smeur et al. 2020), scaled by `pitch_x_gain`.
+    let x_per_pitch = p.pitch_x_gain * f;
     Matrix3::new(
-        0.0,        (dlift * s_f - ddrag * c_f) * c_phi, t.x,
+        0.0,        -x_per_pitch * c_phi,                t.x,
         -f * c_phi, 0.0,                                 t.y,
         -f * s_phi, (dlift * c_f + ddrag * s_f) * c_phi, t.z,
     )

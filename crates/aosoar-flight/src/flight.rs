@@ -9,7 +9,7 @@ use aosoar_plant::aero::Surfaces;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::plant::{FlightEnd, Plant, hover_start};
 use aosoar_plant::sensors::SensorReadings;
-use aosoar_plant::trim::powered;
+use aosoar_plant::trim::{Trim, glide, powered};
 use aosoar_wind::WindSource;
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -170,11 +170,20 @@ impl Flight {
         let w = s.mean(start_m).velocity;
         let airspeed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
         let gamma = (-w[2]).atan2(-w[0]);
-        let t = powered(&setup.plant, airspeed, gamma).map_err(|e| {
-            FlightError::Setpoint(format!(
-                "no trimmed start at {start_m:?} ({airspeed:.2} m/s wind): {e}"
-            ))
-        })?;
+        // Where the updraft carries the aircraft (excess updraft >= 0) no throttle >= 0 trims the
+        // flight path exactly: start in the power-off glide attitude for the local airspeed then.
+        let t = powered(&setup.plant, airspeed, gamma)
+            .or_else(|_| {
+                glide(&setup.plant, airspeed).map(|g| Trim {
+                    pitch_rad: g.alpha_rad + gamma,
+                    ..g
+                })
+            })
+            .map_err(|e| {
+                FlightError::Setpoint(format!(
+                    "no trimmed start at {start_m:?} ({airspeed:.2} m/s wind): {e}"
+                ))
+            })?;
         Ok(hover_start(
             Vector3::from(start_m),
             t.pitch_rad,
