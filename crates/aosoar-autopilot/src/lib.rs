@@ -278,3 +278,38 @@ impl Autopilot {
         self.actuator_model[4] += a.motor_filter_per_tick * (t - self.actuator_model[4]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level(t: f64) -> Measurements {
+        Measurements {
+            time_s: t,
+            gyro_rad_s: [0.0; 3],
+            accel_mps2: [0.0, 0.0, -9.81],
+            airspeed_mps: 9.0,
+            mocap_position_m: [-1.0, 0.0, 1.4],
+            mocap_attitude_wxyz: [1.0, 0.0, 0.0, 0.0],
+            mocap_time_s: (t * 360.0).floor() / 360.0,
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_and_change_nothing() {
+        let mut a = Autopilot::new(ControllerConfig::default_config(), 9.81);
+        a.reset(&level(0.0), &Commands::default(), [-1.0, 0.0, 1.4]).unwrap();
+        for i in 1..50 {
+            a.step(&level(i as f64 * 0.002)).unwrap();
+        }
+        let reference = a;
+        assert_eq!(a.set_setpoint([f64::NAN, 0.0, 1.0]), Err(AutopilotError::NonFiniteSetpoint));
+        assert_eq!(a.setpoint(), [-1.0, 0.0, 1.4]);
+        let mut bad = level(0.1);
+        bad.gyro_rad_s[1] = f64::INFINITY;
+        assert_eq!(a.step(&bad), Err(AutopilotError::NonFiniteMeasurement));
+        // The next good step is the one it would have taken without the bad inputs.
+        let mut b = reference;
+        assert_eq!(a.step(&level(0.1)).unwrap(), b.step(&level(0.1)).unwrap());
+    }
+}
