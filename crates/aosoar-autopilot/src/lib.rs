@@ -298,12 +298,16 @@ mod tests {
     #[test]
     fn bad_inputs_are_refused_and_change_nothing() {
         let mut a = Autopilot::new(ControllerConfig::default_config(), 9.81);
-        a.reset(&level(0.0), &Commands::default(), [-1.0, 0.0, 1.4]).unwrap();
+        a.reset(&level(0.0), &Commands::default(), [-1.0, 0.0, 1.4])
+            .unwrap();
         for i in 1..50 {
             a.step(&level(i as f64 * 0.002)).unwrap();
         }
         let reference = a;
-        assert_eq!(a.set_setpoint([f64::NAN, 0.0, 1.0]), Err(AutopilotError::NonFiniteSetpoint));
+        assert_eq!(
+            a.set_setpoint([f64::NAN, 0.0, 1.0]),
+            Err(AutopilotError::NonFiniteSetpoint)
+        );
         assert_eq!(a.setpoint(), [-1.0, 0.0, 1.4]);
         let mut bad = level(0.1);
         bad.gyro_rad_s[1] = f64::INFINITY;
