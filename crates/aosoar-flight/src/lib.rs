@@ -6,7 +6,9 @@
 pub mod cost;
 pub mod flight;
 pub mod schedule;
+pub mod task;
 
 pub use cost::{CostGains, CostTerms};
 pub use flight::{Flight, FlightError, Sample, Setup};
 pub use schedule::Schedule;
+pub use task::Task;

@@ -134,3 +134,51 @@ pub fn band_thickness(
     }
     (1 + extent(1.0) + extent(-1.0)) as f64 * dz
 }
+
+/// The standby position of the paper (Sec. IV-A): on the vertical `ahead_m` ahead of the ramp's
+/// top edge, the lowest point above the zero-throttle band where holding position needs
+/// `throttle` (0..1) — found by bisection on the full model's trim for the local wind.
+pub fn standby_position(
+    cfg: &crate::config::PlantConfig,
+    wind: &WindSampler,
+    slope_deg: f64,
+    ahead_m: f64,
+    throttle: f64,
+) -> Option<(f64, f64)> {
+    let (x_top, z_top) = cfg.tunnel.ramp_top_edge(slope_deg);
+    let x = x_top + ahead_m;
+    let needed = |z: f64| {
+        let v = wind.mean([x, 0.0, z]).velocity;
+        let speed = (v[0] * v[0] + v[2] * v[2]).sqrt();
+        let gamma = (-v[2]).atan2(-v[0]);
+        crate::trim::powered(cfg, speed, gamma).map(|t| t.throttle)
+    };
+    // Scan up from the ramp in 5 cm steps to the first trim needing at least `throttle`.
+    let ground = cfg
+        .tunnel
+        .ramp_surface_z(x, slope_deg)
+        .unwrap_or(z_top.min(0.0));
+    let top = wind.jet_upper_edge_z(x) - 0.3;
+    let mut lo = None;
+    let mut z = ground + 0.1;
+    while z < top {
+        match needed(z) {
+            Ok(t) if t >= throttle => {
+                let (mut a, mut b) = (lo?, z);
+                for _ in 0..30 {
+                    let m = 0.5 * (a + b);
+                    if needed(m).is_ok_and(|t| t >= throttle) {
+                        b = m;
+                    } else {
+                        a = m;
+                    }
+                }
+                return Some((x, 0.5 * (a + b)));
+            }
+            Ok(_) => lo = Some(z),
+            Err(_) => {}
+        }
+        z += 0.05;
+    }
+    None
+}

@@ -365,3 +365,30 @@ fn soaring_equilibrium_is_an_equilibrium_of_the_simulation() {
     );
     assert!(accel.norm() < 0.1, "{accel:?}");
 }
+
+/// The standby position (paper Sec. IV-A: "requires approximately 20 % of the throttle"): the
+/// trim there needs the asked throttle, and it lies above the zero-throttle band.
+#[test]
+fn standby_position_needs_the_asked_throttle() {
+    use aosoar_plant::equilibria::standby_position;
+    let c = cfg();
+    let mut s = wind().sampler();
+    s.set_conditions(8.5, 23.2);
+    let (x, z) = standby_position(&c, &s, 23.2, 1.2, 0.20).expect("a standby position");
+    let w = s.mean([x, 0.0, z]).velocity;
+    let t = powered(&c, w[0].hypot(w[2]), (-w[2]).atan2(-w[0])).unwrap();
+    let (x_top, z_top) = c.tunnel.ramp_top_edge(23.2);
+    println!(
+        "standby at {:.3} m ahead, {:.3} m above the edge: {:.2} % throttle",
+        x - x_top,
+        z - z_top,
+        100.0 * t.throttle
+    );
+    assert!((t.throttle - 0.20).abs() < 1e-3);
+    let band = stable_points(8.5, 23.2)
+        .into_iter()
+        .filter(|p| (p.0 - 1.2).abs() < 0.011)
+        .map(|p| p.1)
+        .fold(f64::NAN, f64::min);
+    assert!(z - z_top > band);
+}

@@ -1,0 +1,301 @@
+//! Tasks (`configs/tasks/*.toml`): the conditions of a flight (jet speed and slope, constant,
+//! scheduled or drawn per episode), where it starts, where setpoints may go, its horizon and
+//! decision period, and the AOSearch cost's gains. Selected by name or by a path to a TOML file.
+
+use crate::cost::CostGains;
+use crate::schedule::Schedule;
+use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
+use serde::Deserialize;
+use std::path::Path;
+
+/// The repository's tasks, compiled in.
+pub const BUILT_IN: [(&str, &str); 4] = [
+    (
+        "default",
+        include_str!("../../../configs/tasks/default.toml"),
+    ),
+    (
+        "wind_sweep",
+        include_str!("../../../configs/tasks/wind_sweep.toml"),
+    ),
+    (
+        "slope_sweep",
+        include_str!("../../../configs/tasks/slope_sweep.toml"),
+    ),
+    (
+        "no_ramp",
+        include_str!("../../../configs/tasks/no_ramp.toml"),
+    ),
+];
+
+/// A condition: constant, piecewise-linear in time, or drawn uniformly per episode.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Condition {
+    Constant(f64),
+    Knots(Vec<[f64; 2]>),
+    Uniform([f64; 2]),
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Conditions {
+    pub jet_speed_mps: Condition,
+    pub slope_deg: Condition,
+}
+
+/// Where a flight starts: a given point, or the standby position of its conditions.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged, deny_unknown_fields)]
+pub enum Start {
+    Position {
+        position_m: [f64; 3],
+    },
+    Standby {
+        standby_throttle_pct: f64,
+        standby_ahead_of_edge_m: f64,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchRegion {
+    pub x_from_edge_m: [f64; 2],
+    pub z_above_edge_m: [f64; 2],
+    pub max_step_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskCost {
+    pub k1_per_pct: f64,
+    pub k2_s_per_m: f64,
+    pub k3_s_per_m: f64,
+    pub k4_s_per_rad: f64,
+    pub crash_penalty: f64,
+    pub soared_throttle_pct: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    pub name: String,
+    pub description: String,
+    pub horizon_s: f64,
+    pub decision_period_s: f64,
+    pub conditions: Conditions,
+    pub start: Start,
+    pub search_region: SearchRegion,
+    pub cost: TaskCost,
+}
+
+impl Condition {
+    fn validate(&self, key: &str, min: f64, max: f64) -> Result<(), ConfigError> {
+        match self {
+            Condition::Constant(v) => check_range(key, *v, min, max),
+            Condition::Uniform([a, b]) => {
+                check_range(&format!("{key}.uniform[0]"), *a, min, max)?;
+                check_range(&format!("{key}.uniform[1]"), *b, *a, max)
+            }
+            Condition::Knots(k) => Schedule::new(
+                k.iter().map(|p| (p[0], p[1])).collect(),
+                &format!("{key}.knots"),
+                min,
+                max,
+            )
+            .map(|_| ()),
+        }
+    }
+
+    /// The schedule of one episode; `draw` in [0, 1) picks a uniform condition's value.
+    pub fn schedule(&self, draw: f64) -> Schedule {
+        match self {
+            Condition::Constant(v) => Schedule::constant(*v),
+            Condition::Uniform([a, b]) => Schedule::constant(a + (b - a) * draw),
+            Condition::Knots(k) => Schedule::new(
+                k.iter().map(|p| (p[0], p[1])).collect(),
+                "knots",
+                f64::MIN,
+                f64::MAX,
+            )
+            .expect("validated when loaded"),
+        }
+    }
+}
+
+impl Task {
+    /// A built-in task by name, or a TOML file by path. An unknown name lists the known ones.
+    pub fn load(name_or_path: &str) -> Result<Self, ConfigError> {
+        if let Some((_, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
+            return Self::from_str(
+                text,
+                &format!("configs/tasks/{name_or_path}.toml (built in)"),
+            );
+        }
+        let path = Path::new(name_or_path);
+        if path.extension().is_some_and(|e| e == "toml") || path.exists() {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                ConfigError::new("", format!("cannot read the file: {e}")).in_file(path)
+            })?;
+            return Self::from_str(&text, &path.display().to_string());
+        }
+        let known: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
+        Err(ConfigError::new(
+            "task",
+            format!(
+                "unknown task {name_or_path:?}; known tasks: {}, or a path to a .toml file",
+                known.join(", ")
+            ),
+        ))
+    }
+
+    pub fn from_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let t: Self = from_toml_str(text, origin)?;
+        t.validate().map_err(|e| e.in_file(origin))?;
+        Ok(t)
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_range("horizon_s", self.horizon_s, 1.0, 24.0 * 3600.0)?;
+        check_range(
+            "decision_period_s",
+            self.decision_period_s,
+            0.002,
+            self.horizon_s,
+        )?;
+        let (jmin, jmax) = aosoar_plant::plant::JET_SPEED_RANGE_MPS;
+        self.conditions
+            .jet_speed_mps
+            .validate("conditions.jet_speed_mps", jmin, jmax)?;
+        self.conditions.slope_deg.validate(
+            "conditions.slope_deg",
+            SLOPE_RANGE_DEG.0,
+            SLOPE_RANGE_DEG.1,
+        )?;
+        match &self.start {
+            Start::Position { position_m } => {
+                for (k, v) in position_m.iter().enumerate() {
+                    check_range(&format!("start.position_m[{k}]"), *v, -50.0, 50.0)?;
+                }
+            }
+            Start::Standby {
+                standby_throttle_pct,
+                standby_ahead_of_edge_m,
+            } => {
+                check_range(
+                    "start.standby_throttle_pct",
+                    *standby_throttle_pct,
+                    1.0,
+                    90.0,
+                )?;
+                check_range(
+                    "start.standby_ahead_of_edge_m",
+                    *standby_ahead_of_edge_m,
+                    -2.0,
+                    3.0,
+                )?;
+            }
+        }
+        let r = &self.search_region;
+        check_range(
+            "search_region.x_from_edge_m[0]",
+            r.x_from_edge_m[0],
+            -5.0,
+            5.0,
+        )?;
+        check_range(
+            "search_region.x_from_edge_m[1]",
+            r.x_from_edge_m[1],
+            r.x_from_edge_m[0],
+            5.0,
+        )?;
+        check_range(
+            "search_region.z_above_edge_m[0]",
+            r.z_above_edge_m[0],
+            -2.0,
+            5.0,
+        )?;
+        check_range(
+            "search_region.z_above_edge_m[1]",
+            r.z_above_edge_m[1],
+            r.z_above_edge_m[0],
+            5.0,
+        )?;
+        check_positive("search_region.max_step_m", r.max_step_m, 2.0)?;
+        let c = &self.cost;
+        check_range("cost.k1_per_pct", c.k1_per_pct, 0.0, 1e4)?;
+        check_range("cost.k2_s_per_m", c.k2_s_per_m, 0.0, 1e4)?;
+        check_range("cost.k3_s_per_m", c.k3_s_per_m, 0.0, 1e4)?;
+        check_range("cost.k4_s_per_rad", c.k4_s_per_rad, 0.0, 1e4)?;
+        check_range("cost.crash_penalty", c.crash_penalty, 0.0, 1e9)?;
+        check_range(
+            "cost.soared_throttle_pct",
+            c.soared_throttle_pct,
+            0.0,
+            100.0,
+        )?;
+        Ok(())
+    }
+
+    pub fn cost_gains(&self) -> CostGains {
+        let c = &self.cost;
+        CostGains {
+            k1_per_pct: c.k1_per_pct,
+            k2_s_per_m: c.k2_s_per_m,
+            k3_s_per_m: c.k3_s_per_m,
+            k4_s_per_rad: c.k4_s_per_rad,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_tasks_load() {
+        for (name, _) in BUILT_IN {
+            let t = Task::load(name).unwrap();
+            assert_eq!(t.name, name);
+        }
+        let w = Task::load("wind_sweep").unwrap();
+        let s = w.conditions.jet_speed_mps.schedule(0.0);
+        assert_eq!(s.value(0.0), 8.5);
+        assert_eq!(s.value(1200.0), 9.8);
+        assert_eq!(
+            Task::load("default")
+                .unwrap()
+                .conditions
+                .slope_deg
+                .schedule(0.5)
+                .value(0.0),
+            23.5
+        );
+    }
+
+    #[test]
+    fn unknown_task_lists_the_known_ones() {
+        let e = Task::load("windsweep").unwrap_err().to_string();
+        for (name, _) in BUILT_IN {
+            assert!(e.contains(name), "{e}");
+        }
+    }
+
+    #[test]
+    fn invalid_values_name_file_and_key() {
+        let text = BUILT_IN[0].1.replace(
+            "slope_deg = { uniform = [21.0, 26.0] }",
+            "slope_deg = { uniform = [21.0, 60.0] }",
+        );
+        let e = Task::from_str(&text, "t.toml").unwrap_err();
+        assert_eq!(e.key, "conditions.slope_deg.uniform[1]");
+        assert!(e.to_string().starts_with("t.toml"));
+        let text = BUILT_IN[1].1.replace("[1050.0, 9.8]", "[10.0, 9.8]");
+        assert!(
+            Task::from_str(&text, "t.toml")
+                .unwrap_err()
+                .key
+                .starts_with("conditions.jet_speed_mps.knots")
+        );
+    }
+}
