@@ -4,11 +4,13 @@
 //! aircraft itself measures. The same step serves `fly()`, the Gymnasium env and the benchmark.
 
 pub mod cost;
+pub mod episode;
 pub mod flight;
 pub mod schedule;
 pub mod task;
 
 pub use cost::{CostGains, CostTerms};
+pub use episode::{Decision, Episode, OBSERVATION_LEN};
 pub use flight::{Flight, FlightError, Sample, Setup};
 pub use schedule::Schedule;
 pub use task::Task;

@@ -1,0 +1,266 @@
+//! An episode of a task: decisions of `decision_period_s` each, between which the autopilot flies
+//! the aircraft to the decided setpoint at 500 Hz. This is the step the Gymnasium environment (and
+//! AOSearch) drives: one call per decision, the whole 500 Hz loop in Rust.
+
+use crate::cost::CostTerms;
+use crate::flight::{Flight, FlightError, Setup};
+use crate::task::{Start, Task};
+use aosoar_autopilot::ControllerConfig;
+use aosoar_plant::FlightEnd;
+use aosoar_plant::config::PlantConfig;
+use aosoar_plant::equilibria::standby_position;
+use aosoar_wind::WindSource;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::sync::Arc;
+
+/// Length of [`Episode::observation`].
+pub const OBSERVATION_LEN: usize = 21;
+
+/// What one decision gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// Mean cost terms over the decision (throttle %, |xdot|, |zdot|, |q|).
+    pub terms: CostTerms,
+    /// The AOSearch cost of those means (paper eq. 6).
+    pub cost: f64,
+    /// Minus the cost, or minus the crash penalty when the flight ended.
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    pub end: Option<FlightEnd>,
+    /// Mean throttle below the task's threshold over the decision.
+    pub soared: bool,
+    pub time_s: f64,
+}
+
+pub struct Episode {
+    task: Task,
+    flight: Flight,
+    last: Decision,
+}
+
+/// A uniform draw in [0, 1) from 53 random bits.
+fn unit(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+impl Episode {
+    /// Draw the episode's conditions from `seed`, start where the task says, hold the start.
+    pub fn new(
+        task: &Task,
+        plant: Arc<PlantConfig>,
+        controller: ControllerConfig,
+        wind: WindSource,
+        seed: u64,
+        turbulence: bool,
+    ) -> Result<Self, FlightError> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let jet = task.conditions.jet_speed_mps.schedule(unit(&mut rng));
+        let slope = task.conditions.slope_deg.schedule(unit(&mut rng));
+        let start = match task.start {
+            Start::Position { position_m } => position_m,
+            Start::Standby {
+                standby_throttle_pct,
+                standby_ahead_of_edge_m,
+            } => {
+                let mut s = wind.sampler();
+                s.set_conditions(jet.value(0.0), slope.value(0.0));
+                let (x, z) = standby_position(&plant, &s, slope.value(0.0), standby_ahead_of_edge_m, standby_throttle_pct / 100.0)
+                    .ok_or_else(|| {
+                        FlightError::Setpoint(format!(
+                            "no standby position needing {standby_throttle_pct} % at jet {:.2} m/s, slope {:.2} deg",
+                            jet.value(0.0),
+                            slope.value(0.0)
+                        ))
+                    })?;
+                [x, 0.0, z]
+            }
+        };
+        let setup = Setup {
+            plant,
+            controller,
+            wind,
+            jet_speed_mps: jet,
+            slope_deg: slope,
+            cost_gains: task.cost_gains(),
+            turbulence,
+        };
+        let flight = Flight::new(setup, start, rng.next_u64())?;
+        let last = Decision {
+            terms: CostTerms::default(),
+            cost: 0.0,
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            end: None,
+            soared: false,
+            time_s: 0.0,
+        };
+        Ok(Self {
+            task: task.clone(),
+            flight,
+            last,
+        })
+    }
+
+    /// The search region at the current slope: ((x_min, x_max), (z_min, z_max)), tunnel frame.
+    pub fn region(&self) -> ((f64, f64), (f64, f64)) {
+        let g = &self.flight.plant().config().tunnel;
+        let (x_top, z_top) = g.ramp_top_edge(self.flight.plant().slope_deg());
+        let r = &self.task.search_region;
+        (
+            (x_top + r.x_from_edge_m[0], x_top + r.x_from_edge_m[1]),
+            (z_top + r.z_above_edge_m[0], z_top + r.z_above_edge_m[1]),
+        )
+    }
+
+    /// Fly one decision towards the setpoint (x, z) (tunnel frame, m; y held at 0). The setpoint
+    /// is clipped to the search region; a non-finite one is refused and changes nothing. A
+    /// setpoint the flight refuses (outside the jet's core) keeps the previous one.
+    pub fn step(&mut self, x: f64, z: f64) -> Result<Decision, FlightError> {
+        if !(x.is_finite() && z.is_finite()) {
+            return Err(FlightError::Setpoint(format!(
+                "action ({x}, {z}) is not finite"
+            )));
+        }
+        if self.last.terminated || self.last.truncated {
+            return Err(FlightError::Setpoint(
+                "the episode is over: reset first".into(),
+            ));
+        }
+        let ((x0, x1), (z0, z1)) = self.region();
+        let sp = [x.clamp(x0, x1), 0.0, z.clamp(z0, z1)];
+        if self.flight.check_setpoint(sp).is_ok() {
+            self.flight.set_setpoint(sp)?;
+        }
+        self.flight.take_window();
+        let end = self.flight.run(self.task.decision_period_s, |_| {})?;
+        let terms = self.flight.window().mean();
+        let cost = self.flight.window().cost(self.flight.cost_gains());
+        let time_s = self.flight.plant().time_s();
+        let terminated = end.is_some();
+        self.last = Decision {
+            terms,
+            cost,
+            reward: if terminated {
+                -self.task.cost.crash_penalty
+            } else {
+                -cost
+            },
+            terminated,
+            truncated: !terminated && time_s >= self.task.horizon_s - 1e-9,
+            end,
+            soared: terms.throttle_pct < self.task.cost.soared_throttle_pct,
+            time_s,
+        };
+        Ok(self.last)
+    }
+
+    pub fn last(&self) -> &Decision {
+        &self.last
+    }
+
+    pub fn flight(&self) -> &Flight {
+        &self.flight
+    }
+
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// What the aircraft itself knows, as f32: motion-capture position (3, m), velocity estimate
+    /// (3, m/s), roll/pitch/yaw estimate (3, rad), gyro rates (3, rad/s), airspeed (m/s), the last
+    /// throttle command (%), the last decision's mean cost terms (throttle %, |xdot|, |zdot|, |q|),
+    /// the current setpoint (3, m). Never the wind.
+    pub fn observation(&self) -> [f32; OBSERVATION_LEN] {
+        let ap = self.flight.autopilot();
+        let e = ap.estimate();
+        let (r, p, y) = e.attitude_nb.euler_angles();
+        let m = self.flight.plant().readings();
+        let t = &self.last.terms;
+        let sp = ap.setpoint();
+        let v = [
+            m.mocap_position_m.x,
+            m.mocap_position_m.y,
+            m.mocap_position_m.z,
+            e.velocity_t.x,
+            e.velocity_t.y,
+            e.velocity_t.z,
+            r,
+            p,
+            y,
+            m.gyro_rad_s.x,
+            m.gyro_rad_s.y,
+            m.gyro_rad_s.z,
+            m.airspeed_mps,
+            100.0 * self.flight.commands().throttle,
+            t.throttle_pct,
+            t.abs_xdot_mps,
+            t.abs_zdot_mps,
+            t.abs_pitch_rate_rad_s,
+            sp[0],
+            sp[1],
+            sp[2],
+        ];
+        v.map(|x| x as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aosoar_wind::BuiltinWind;
+
+    fn parts() -> (Arc<PlantConfig>, WindSource) {
+        let p = Arc::new(PlantConfig::default_config());
+        let w = WindSource::Builtin(Arc::new(
+            BuiltinWind::new(p.tunnel.clone(), p.wind.clone()).unwrap(),
+        ));
+        (p, w)
+    }
+
+    #[test]
+    fn same_seed_same_episode_and_standby_start() {
+        let (p, w) = parts();
+        let task = Task::load("default").unwrap();
+        let run = |seed| {
+            let mut e = Episode::new(
+                &task,
+                p.clone(),
+                ControllerConfig::default_config(),
+                w.clone(),
+                seed,
+                true,
+            )
+            .unwrap();
+            let sp = e.flight().setpoint();
+            (0..3)
+                .map(|_| e.step(sp[0], sp[2]).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let a = run(5);
+        assert_eq!(a, run(5));
+        assert_ne!(a, run(6));
+        // Held at the standby position the aircraft needs about the task's 20 %.
+        assert!(
+            (a[2].terms.throttle_pct - 20.0).abs() < 5.0,
+            "{}",
+            a[2].terms.throttle_pct
+        );
+        assert!(a.iter().all(|d| !d.terminated && d.reward == -d.cost));
+    }
+
+    #[test]
+    fn non_finite_action_is_refused_and_changes_nothing() {
+        let (p, w) = parts();
+        let task = Task::load("no_ramp").unwrap();
+        let mut e = Episode::new(&task, p, ControllerConfig::default_config(), w, 1, true).unwrap();
+        let t = e.flight().plant().time_s();
+        assert!(e.step(f64::NAN, 1.0).is_err());
+        assert_eq!(e.flight().plant().time_s(), t);
+        let d = e.step(-1.5, 1.4).unwrap();
+        assert!((d.time_s - 5.0).abs() < 1e-9);
+        assert!((d.terms.throttle_pct - 38.0).abs() < 4.0);
+    }
+}
