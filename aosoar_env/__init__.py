@@ -9,7 +9,12 @@ y to the left seen from an aircraft facing the wind), metres, seconds, m/s; angl
 where a name ends in ``_deg``.
 """
 
+import gymnasium as _gym
+
 from . import control, physics
 
 __all__ = ["control", "physics"]
+
+if "AOSoar-v0" not in _gym.registry:
+    _gym.register(id="AOSoar-v0", entry_point="aosoar_env.env:AOSoarEnv")
 __version__ = "0.1.0"

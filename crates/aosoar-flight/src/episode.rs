@@ -66,7 +66,23 @@ impl Episode {
             } => {
                 let mut s = wind.sampler();
                 s.set_conditions(jet.value(0.0), slope.value(0.0));
-                let (x, z) = standby_position(&plant, &s, slope.value(0.0), standby_ahead_of_edge_m, standby_throttle_pct / 100.0)
+                // On the vertical the task names, else the nearest one (0.1 m steps, forward
+                // first, up to 0.6 m away) where the throttle is reached inside the jet's core:
+                // in some conditions the band is high enough that it is not on the first.
+                let offsets = [
+                    0.0, 0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4, 0.5, -0.5, 0.6, -0.6,
+                ];
+                let (x, z) = offsets
+                    .iter()
+                    .find_map(|d| {
+                        standby_position(
+                            &plant,
+                            &s,
+                            slope.value(0.0),
+                            standby_ahead_of_edge_m + d,
+                            standby_throttle_pct / 100.0,
+                        )
+                    })
                     .ok_or_else(|| {
                         FlightError::Setpoint(format!(
                             "no standby position needing {standby_throttle_pct} % at jet {:.2} m/s, slope {:.2} deg",

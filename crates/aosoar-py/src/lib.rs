@@ -505,6 +505,183 @@ fn fly<'py>(
     Ok(d)
 }
 
+/// One environment's Rust side: a task and the episode being flown. Python's `AOSoarEnv` wraps it;
+/// each `step` crosses the boundary once per decision, the 500 Hz loop runs with the GIL released.
+#[pyclass(module = "aosoar_env._core")]
+struct EnvCore {
+    ctx: Arc<Context>,
+    task: aosoar_flight::Task,
+    turbulence: bool,
+    episode: Option<aosoar_flight::Episode>,
+}
+
+fn decision_info<'py>(py: Python<'py>, e: &aosoar_flight::Episode) -> PyResult<Bound<'py, PyDict>> {
+    let d = e.last();
+    let f = e.flight();
+    let s = f.sample();
+    let info = PyDict::new(py);
+    info.set_item("cost", d.cost)?;
+    info.set_item("throttle_pct", d.terms.throttle_pct)?;
+    info.set_item("abs_xdot", d.terms.abs_xdot_mps)?;
+    info.set_item("abs_zdot", d.terms.abs_zdot_mps)?;
+    info.set_item("abs_pitch_rate", d.terms.abs_pitch_rate_rad_s)?;
+    info.set_item("position", PyArray1::from_slice(py, &s.position_m))?;
+    info.set_item("setpoint", PyArray1::from_slice(py, &s.setpoint_m))?;
+    info.set_item("airspeed", s.airspeed_mps)?;
+    info.set_item("jet_speed", s.jet_speed_mps)?;
+    info.set_item("slope_deg", s.slope_deg)?;
+    info.set_item("time", d.time_s)?;
+    info.set_item("soared", d.soared)?;
+    info.set_item("termination", d.end.map(|e| e.reason()))?;
+    Ok(info)
+}
+
+#[pymethods]
+impl EnvCore {
+    #[new]
+    #[pyo3(signature = (task, turbulence=true, decision_period_s=None, horizon_s=None, config=None))]
+    fn new(
+        task: &str,
+        turbulence: bool,
+        decision_period_s: Option<f64>,
+        horizon_s: Option<f64>,
+        config: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let ctx = context(config)?;
+        let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
+        if let Some(d) = decision_period_s {
+            task.decision_period_s = d;
+        }
+        if let Some(h) = horizon_s {
+            task.horizon_s = h;
+        }
+        task.validate().map_err(value_error)?;
+        Ok(Self {
+            ctx,
+            task,
+            turbulence,
+            episode: None,
+        })
+    }
+
+    /// Start an episode from `seed`: (observation, info).
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: u64,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let (task, ctx, turbulence) = (&self.task, self.ctx.clone(), self.turbulence);
+        let episode = py
+            .detach(|| {
+                aosoar_flight::Episode::new(
+                    task,
+                    ctx.config.clone(),
+                    aosoar_autopilot::ControllerConfig::default_config(),
+                    ctx.builtin.clone(),
+                    seed,
+                    turbulence,
+                )
+            })
+            .map_err(value_error)?;
+        let obs = PyArray1::from_slice(py, &episode.observation());
+        let info = decision_info(py, &episode)?;
+        self.episode = Some(episode);
+        Ok((obs, info))
+    }
+
+    /// Fly one decision towards (x, z), tunnel frame: (obs, reward, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: f64,
+        z: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let episode = self
+            .episode
+            .as_mut()
+            .ok_or_else(|| value_error("step() before reset(): call reset() first"))?;
+        let d = py.detach(|| episode.step(x, z)).map_err(value_error)?;
+        let obs = PyArray1::from_slice(py, &episode.observation());
+        Ok((
+            obs,
+            d.reward,
+            d.terminated,
+            d.truncated,
+            decision_info(py, episode)?,
+        ))
+    }
+
+    /// The search region now: ((x_min, x_max), (z_min, z_max)), tunnel frame, m.
+    fn region(&self) -> PyResult<((f64, f64), (f64, f64))> {
+        self.episode
+            .as_ref()
+            .map(|e| e.region())
+            .ok_or_else(|| value_error("reset() first"))
+    }
+
+    /// The top edge now, (x, z).
+    fn top_edge(&self) -> PyResult<(f64, f64)> {
+        let e = self
+            .episode
+            .as_ref()
+            .ok_or_else(|| value_error("reset() first"))?;
+        Ok(self
+            .ctx
+            .config
+            .tunnel
+            .ramp_top_edge(e.flight().plant().slope_deg()))
+    }
+
+    /// The current setpoint, tunnel frame.
+    fn setpoint(&self) -> PyResult<[f64; 3]> {
+        self.episode
+            .as_ref()
+            .map(|e| e.flight().setpoint())
+            .ok_or_else(|| value_error("reset() first"))
+    }
+
+    #[getter]
+    fn decision_period_s(&self) -> f64 {
+        self.task.decision_period_s
+    }
+    #[getter]
+    fn horizon_s(&self) -> f64 {
+        self.task.horizon_s
+    }
+    #[getter]
+    fn max_step_m(&self) -> f64 {
+        self.task.search_region.max_step_m
+    }
+    #[getter]
+    fn region_from_edge(&self) -> ((f64, f64), (f64, f64)) {
+        let r = &self.task.search_region;
+        (
+            (r.x_from_edge_m[0], r.x_from_edge_m[1]),
+            (r.z_above_edge_m[0], r.z_above_edge_m[1]),
+        )
+    }
+    #[getter]
+    fn task_name(&self) -> String {
+        self.task.name.clone()
+    }
+}
+
+/// The built-in task names.
+#[pyfunction]
+fn task_names() -> Vec<&'static str> {
+    aosoar_flight::task::BUILT_IN
+        .iter()
+        .map(|(n, _)| *n)
+        .collect()
+}
+
 /// Validate a configuration folder; raises ValueError naming the file, key and allowed range.
 #[pyfunction]
 fn check_config(config: PathBuf) -> PyResult<()> {
@@ -523,6 +700,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_config, m)?)?;
     m.add_function(wrap_pyfunction!(wls_alloc, m)?)?;
     m.add_function(wrap_pyfunction!(fly, m)?)?;
+    m.add_function(wrap_pyfunction!(task_names, m)?)?;
+    m.add_class::<EnvCore>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,114 @@
+"""``AOSoar-v0``: the Gymnasium environment.
+
+One step is one decision: the paper's INDI + WLS autopilot flies the 6-DOF aircraft for
+``decision_period_s`` (default 5 s, AOSearch's averaging window) at 500 Hz, in Rust, towards the
+setpoint the action chose; the reward is minus the AOSearch cost of that decision (paper eq. 6:
+``k1*T + k2*|xdot| + k3*|zdot| + k4*|q|``, means over the decision), or minus the task's crash
+penalty when the flight ended.
+
+Actions (clipped to the action space; NaN or inf raises ``ValueError`` and changes nothing):
+
+* ``action_mode="delta"`` (default): ``Box(-1, 1, (2,))`` moves the setpoint along x (into the
+  wind) and z by up to ``max_step_m`` (0.3 m, AOSearch's largest step) each;
+* ``action_mode="absolute"``: a ``Box`` of setpoints ``(x - x_edge, z - z_edge)`` in metres over
+  the task's search region, relative to the ramp's top edge (which moves with the slope).
+
+Setpoints are then clipped to the search region; one outside the jet's core is ignored.
+
+Observation (``Box(float32, (21,))``), what the aircraft itself knows, never the wind:
+motion-capture position x, y, z (m, tunnel frame); velocity estimate (m/s); roll, pitch, yaw
+estimate (rad); gyro p, q, r (rad/s); airspeed (m/s); the last throttle command (%); the last
+decision's mean throttle (%), |xdot|, |zdot| (m/s), |pitch rate| (rad/s); the setpoint x, y, z (m).
+
+Termination: crash (with the obstacle's name in ``info["termination"]``) or leaving the jet or
+the hall. Truncation: the task's horizon. Seeding: ``reset(seed=s)`` makes the episode
+reproducible bit for bit.
+"""
+
+from __future__ import annotations
+
+import os
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _core
+
+OBSERVATION_NAMES = (
+    "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "airspeed",
+    "throttle_cmd_pct", "mean_throttle_pct", "mean_abs_xdot", "mean_abs_zdot",
+    "mean_abs_pitch_rate", "setpoint_x", "setpoint_y", "setpoint_z",
+)  # fmt: skip
+
+
+class AOSoarEnv(gym.Env):
+    """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        task: str | os.PathLike = "default",
+        *,
+        action_mode: str = "delta",
+        turbulence: bool = True,
+        decision_period_s: float | None = None,
+        horizon_s: float | None = None,
+        config: str | os.PathLike | None = None,
+        render_mode: str | None = None,
+    ):
+        if action_mode not in ("delta", "absolute"):
+            raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
+        if render_mode is not None:
+            raise ValueError(f"render_mode: {render_mode!r} is not supported yet")
+        self._core = _core.EnvCore(
+            os.fspath(task),
+            bool(turbulence),
+            None if decision_period_s is None else float(decision_period_s),
+            None if horizon_s is None else float(horizon_s),
+            None if config is None else os.fspath(config),
+        )
+        self.action_mode = action_mode
+        self.render_mode = render_mode
+        self.observation_space = spaces.Box(-np.inf, np.inf, (len(OBSERVATION_NAMES),), np.float32)
+        if action_mode == "delta":
+            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        else:
+            (x0, x1), (z0, z1) = self._core.region_from_edge
+            self.action_space = spaces.Box(
+                np.array([x0, z0], np.float32), np.array([x1, z1], np.float32), dtype=np.float32
+            )
+        self._reset_done = False
+
+    @property
+    def task_name(self) -> str:
+        return self._core.task_name
+
+    @property
+    def decision_period_s(self) -> float:
+        return self._core.decision_period_s
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
+        obs, info = self._core.reset(int(episode_seed) % 2**64)
+        self._reset_done = True
+        return obs, info
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (2,):
+            raise ValueError(f"action: expected shape (2,), got {np.shape(action)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action: {a} is not finite")
+        if not self._reset_done:
+            raise ValueError("step() before reset(): call reset() first")
+        a = np.clip(a, self.action_space.low, self.action_space.high)
+        if self.action_mode == "delta":
+            sp = self._core.setpoint()
+            x, z = sp[0] + a[0] * self._core.max_step_m, sp[2] + a[1] * self._core.max_step_m
+        else:
+            x_edge, z_edge = self._core.top_edge()
+            x, z = x_edge + a[0], z_edge + a[1]
+        return self._core.step(float(x), float(z))

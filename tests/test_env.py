@@ -1,0 +1,100 @@
+"""The Gymnasium environment AOSoar-v0 (issue #4, first part: the single env)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import aosoar_env  # noqa: F401  (registers AOSoar-v0)
+
+
+@pytest.fixture
+def env():
+    e = gym.make("AOSoar-v0", decision_period_s=1.0, horizon_s=20.0)
+    yield e
+    e.close()
+
+
+def test_registered_and_make_by_module_path():
+    e = gym.make("aosoar_env:AOSoar-v0", task="no_ramp", decision_period_s=1.0)
+    obs, info = e.reset(seed=0)
+    assert e.observation_space.contains(obs)
+    assert info["jet_speed"] == 8.5
+    e.close()
+
+
+def test_gymnasium_check_env(env):
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_same_seed_same_episode(env):
+    def run(seed):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for a in ([0.5, 0.0], [0.0, -0.5], [0.0, 0.0]):
+            obs, r, term, trunc, info = env.step(np.array(a, np.float32))
+            out += [obs, np.array([r, term, trunc])]
+        return out
+
+    a, b = run(7), run(7)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert not np.array_equal(a[-2], run(8)[-2])
+
+
+def test_reward_is_minus_the_cost_and_info(env):
+    env.reset(seed=1)
+    _, reward, term, trunc, info = env.step(np.zeros(2, np.float32))
+    assert not term and not trunc
+    assert reward == pytest.approx(-info["cost"])
+    expected = (
+        9.6 * info["throttle_pct"]
+        + 1.6 * info["abs_xdot"]
+        + 1.0 * info["abs_zdot"]
+        + 10.0 * info["abs_pitch_rate"]
+    )
+    assert info["cost"] == pytest.approx(expected)
+    for key in ("position", "setpoint", "airspeed", "slope_deg", "time", "soared", "termination"):
+        assert key in info
+
+
+def test_truncated_at_the_horizon():
+    e = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=5.0, horizon_s=10.0)
+    e.reset(seed=0)
+    assert e.step(np.zeros(2, np.float32))[3] is False
+    assert e.step(np.zeros(2, np.float32))[3] is True
+    e.close()
+
+
+def test_bad_inputs_raise_and_leave_the_env_usable(env):
+    with pytest.raises(ValueError, match="reset"):
+        gym.make("AOSoar-v0").unwrapped.step(np.zeros(2))
+    env.reset(seed=2)
+    before = env.unwrapped._core.setpoint()
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0.0]))
+    assert env.unwrapped._core.setpoint() == before
+    env.step(np.zeros(2, np.float32))
+    with pytest.raises(ValueError, match="default"):
+        gym.make("AOSoar-v0", task="no_such_task")
+    with pytest.raises(ValueError, match="decision_period_s"):
+        gym.make("AOSoar-v0", decision_period_s=-1.0)
+    with pytest.raises(ValueError, match="action_mode"):
+        gym.make("AOSoar-v0", action_mode="sideways")
+
+
+def test_absolute_actions_are_setpoints_relative_to_the_edge():
+    e = gym.make("AOSoar-v0", task="no_ramp", action_mode="absolute", decision_period_s=1.0)
+    e.reset(seed=0)
+    x_edge, z_edge = e.unwrapped._core.top_edge()
+    _, _, _, _, info = e.step(np.array([1.0, 1.3], np.float32))
+    np.testing.assert_allclose(info["setpoint"], [x_edge + 1.0, 0.0, z_edge + 1.3], atol=1e-6)
+    e.close()
+
+
+def test_default_task_starts_at_a_standby_across_its_conditions():
+    # Jet 8-10 m/s, slope 21-26 deg drawn per episode: every reset finds its ~20 % standby.
+    e = gym.make("AOSoar-v0", decision_period_s=1.0)
+    for seed in range(30):
+        _, info = e.reset(seed=seed)
+        assert 8.0 <= info["jet_speed"] <= 10.0 and 21.0 <= info["slope_deg"] <= 26.0
+    e.close()
