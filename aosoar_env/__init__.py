@@ -16,5 +16,9 @@ from . import control, physics
 __all__ = ["control", "physics"]
 
 if "AOSoar-v0" not in _gym.registry:
-    _gym.register(id="AOSoar-v0", entry_point="aosoar_env.env:AOSoarEnv")
+    _gym.register(
+        id="AOSoar-v0",
+        entry_point="aosoar_env.env:AOSoarEnv",
+        vector_entry_point="aosoar_env.vector:AOSoarVectorEnv",
+    )
 __version__ = "0.1.0"

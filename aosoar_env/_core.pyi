@@ -94,3 +94,30 @@ class EnvCore:
     def region_from_edge(self) -> tuple[tuple[float, float], tuple[float, float]]: ...
     @property
     def task_name(self) -> str: ...
+
+class VecEnvCore:
+    def __init__(
+        self,
+        task: str,
+        num_envs: int,
+        absolute: bool = False,
+        turbulence: bool = True,
+        decision_period_s: float | None = None,
+        horizon_s: float | None = None,
+        threads: int | None = None,
+        config: str | None = None,
+    ) -> None: ...
+    def reset(self, seed: int, obs: npt.NDArray[np.float32]) -> None: ...
+    def step(
+        self,
+        actions: npt.NDArray[np.float64],
+        obs: npt.NDArray[np.float32],
+        reward: npt.NDArray[np.float64],
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        throttle_pct: npt.NDArray[np.float64],
+        cost: npt.NDArray[np.float64],
+        soared: npt.NDArray[np.bool_],
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...

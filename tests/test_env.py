@@ -98,3 +98,39 @@ def test_default_task_starts_at_a_standby_across_its_conditions():
         _, info = e.reset(seed=seed)
         assert 8.0 <= info["jet_speed"] <= 10.0 and 21.0 <= info["slope_deg"] <= 26.0
     e.close()
+
+
+def test_make_vec_env_i_equals_a_single_env_seeded_s_plus_i():
+    n, s = 3, 40
+    venv = gym.make_vec("AOSoar-v0", num_envs=n, decision_period_s=1.0, horizon_s=3.0)
+    assert type(venv).__name__ == "AOSoarVectorEnv"
+    obs, _ = venv.reset(seed=s)
+    actions = np.array([[0.5, 0.0], [0.0, -0.5], [-0.3, 0.3]], np.float32)
+    steps = [venv.step(actions) for _ in range(3)]
+    for i in range(n):
+        single = gym.make("AOSoar-v0", decision_period_s=1.0, horizon_s=3.0)
+        o, _ = single.reset(seed=s + i)
+        np.testing.assert_array_equal(o, obs[i])
+        for k in range(3):
+            o, r, term, trunc, _ = single.step(actions[i])
+            np.testing.assert_array_equal(o, steps[k][0][i])
+            assert r == steps[k][1][i] and term == steps[k][2][i] and trunc == steps[k][3][i]
+        single.close()
+    # Next-step autoreset: after the truncation, the next step resets (reward 0, not done).
+    assert steps[2][3].all()
+    obs4, rew4, term4, trunc4, _ = venv.step(actions)
+    assert np.all(rew4 == 0.0) and not term4.any() and not trunc4.any()
+    venv.close()
+
+
+def test_vector_env_rejects_bad_actions():
+    venv = gym.make_vec("AOSoar-v0", num_envs=2, task="no_ramp", decision_period_s=1.0)
+    with pytest.raises(ValueError, match="reset"):
+        venv.step(np.zeros((2, 2)))
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        venv.step(np.array([[np.nan, 0.0], [0.0, 0.0]]))
+    with pytest.raises(ValueError, match="shape"):
+        venv.step(np.zeros((3, 2)))
+    venv.step(np.zeros((2, 2)))
+    venv.close()

@@ -3,6 +3,7 @@
 //! follow schedules; the AOSearch cost terms (paper, eq. 6) are accumulated from what the
 //! aircraft itself measures. The same step serves `fly()`, the Gymnasium env and the benchmark.
 
+pub mod batch;
 pub mod cost;
 pub mod episode;
 pub mod flight;

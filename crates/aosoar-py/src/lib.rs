@@ -673,6 +673,105 @@ impl EnvCore {
     }
 }
 
+/// A batch of environments stepped in Rust threads (GIL released) into preallocated arrays.
+#[pyclass(module = "aosoar_env._core")]
+struct VecEnvCore {
+    batch: aosoar_flight::batch::Batch,
+}
+
+#[pymethods]
+impl VecEnvCore {
+    #[new]
+    #[pyo3(signature = (task, num_envs, absolute=false, turbulence=true, decision_period_s=None, horizon_s=None, threads=None, config=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        task: &str,
+        num_envs: usize,
+        absolute: bool,
+        turbulence: bool,
+        decision_period_s: Option<f64>,
+        horizon_s: Option<f64>,
+        threads: Option<usize>,
+        config: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        if num_envs == 0 {
+            return Err(value_error("num_envs: must be at least 1"));
+        }
+        let ctx = context(config)?;
+        let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
+        if let Some(d) = decision_period_s {
+            task.decision_period_s = d;
+        }
+        if let Some(h) = horizon_s {
+            task.horizon_s = h;
+        }
+        task.validate().map_err(value_error)?;
+        let threads =
+            threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let mode = if absolute {
+            aosoar_flight::batch::ActionMode::Absolute
+        } else {
+            aosoar_flight::batch::ActionMode::Delta
+        };
+        let batch = aosoar_flight::batch::Batch::new(
+            task,
+            ctx.config.clone(),
+            aosoar_autopilot::ControllerConfig::default_config(),
+            ctx.builtin.clone(),
+            turbulence,
+            mode,
+            num_envs,
+            threads,
+        );
+        Ok(Self { batch })
+    }
+
+    /// Reset all envs (env i with seed + i) into `obs` (n x 21, float32).
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seed: u64,
+        mut obs: numpy::PyReadwriteArray2<'_, f32>,
+    ) -> PyResult<()> {
+        let obs = obs.as_slice_mut().map_err(value_error)?;
+        let batch = &mut self.batch;
+        py.detach(|| batch.reset(seed, obs)).map_err(value_error)
+    }
+
+    /// Step all envs with `actions` (n x 2, float64) into the output arrays.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        mut obs: numpy::PyReadwriteArray2<'_, f32>,
+        mut reward: numpy::PyReadwriteArray1<'_, f64>,
+        mut terminated: numpy::PyReadwriteArray1<'_, bool>,
+        mut truncated: numpy::PyReadwriteArray1<'_, bool>,
+        mut throttle_pct: numpy::PyReadwriteArray1<'_, f64>,
+        mut cost: numpy::PyReadwriteArray1<'_, f64>,
+        mut soared: numpy::PyReadwriteArray1<'_, bool>,
+    ) -> PyResult<()> {
+        let actions = actions.as_slice().map_err(value_error)?.to_vec();
+        let out = aosoar_flight::batch::StepOut {
+            obs: obs.as_slice_mut().map_err(value_error)?,
+            reward: reward.as_slice_mut().map_err(value_error)?,
+            terminated: terminated.as_slice_mut().map_err(value_error)?,
+            truncated: truncated.as_slice_mut().map_err(value_error)?,
+            throttle_pct: throttle_pct.as_slice_mut().map_err(value_error)?,
+            cost: cost.as_slice_mut().map_err(value_error)?,
+            soared: soared.as_slice_mut().map_err(value_error)?,
+        };
+        let batch = &mut self.batch;
+        py.detach(|| batch.step(&actions, out)).map_err(value_error)
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.batch.len()
+    }
+}
+
 /// The built-in task names.
 #[pyfunction]
 fn task_names() -> Vec<&'static str> {
@@ -702,6 +801,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fly, m)?)?;
     m.add_function(wrap_pyfunction!(task_names, m)?)?;
     m.add_class::<EnvCore>()?;
+    m.add_class::<VecEnvCore>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,335 @@
+//! A batch of episodes stepped together, in parallel threads, writing into caller-provided
+//! arrays: what the native vector env drives. Autoreset follows Gymnasium 1.x's "next step" mode:
+//! an episode that ended on one call is reset on the next, whose action it ignores.
+
+use crate::episode::{Episode, OBSERVATION_LEN};
+use crate::flight::FlightError;
+use crate::task::Task;
+use aosoar_autopilot::ControllerConfig;
+use aosoar_plant::config::PlantConfig;
+use aosoar_wind::WindSource;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::sync::Arc;
+
+/// How an action moves the setpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActionMode {
+    /// (dx, dz) in [-1, 1], times the task's largest step, added to the setpoint.
+    Delta,
+    /// (x, z) relative to the ramp's top edge, m.
+    Absolute,
+}
+
+struct Slot {
+    episode: Option<Episode>,
+    /// Draws the seeds of this env's later episodes.
+    seeds: Xoshiro256PlusPlus,
+    needs_reset: bool,
+}
+
+pub struct Batch {
+    task: Task,
+    plant: Arc<PlantConfig>,
+    controller: ControllerConfig,
+    wind: WindSource,
+    turbulence: bool,
+    mode: ActionMode,
+    slots: Vec<Slot>,
+    threads: usize,
+}
+
+/// Per-env outputs of one batch step.
+pub struct StepOut<'a> {
+    pub obs: &'a mut [f32],
+    pub reward: &'a mut [f64],
+    pub terminated: &'a mut [bool],
+    pub truncated: &'a mut [bool],
+    /// Mean throttle (%), cost, soared (as 0/1) of the decision.
+    pub throttle_pct: &'a mut [f64],
+    pub cost: &'a mut [f64],
+    pub soared: &'a mut [bool],
+}
+
+impl Batch {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        task: Task,
+        plant: Arc<PlantConfig>,
+        controller: ControllerConfig,
+        wind: WindSource,
+        turbulence: bool,
+        mode: ActionMode,
+        num_envs: usize,
+        threads: usize,
+    ) -> Self {
+        let slots = (0..num_envs)
+            .map(|i| Slot {
+                episode: None,
+                seeds: Xoshiro256PlusPlus::seed_from_u64(i as u64),
+                needs_reset: true,
+            })
+            .collect();
+        Self {
+            task,
+            plant,
+            controller,
+            wind,
+            turbulence,
+            mode,
+            slots,
+            threads: threads.max(1),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    fn new_episode(&self, seed: u64) -> Result<Episode, FlightError> {
+        Episode::new(
+            &self.task,
+            self.plant.clone(),
+            self.controller,
+            self.wind.clone(),
+            seed,
+            self.turbulence,
+        )
+    }
+
+    /// Reset every env: env i starts the episode of seed `seed + i` (as a single env reset with
+    /// that seed would), and draws its later episodes' seeds from it.
+    pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), FlightError> {
+        let n = self.slots.len();
+        let episodes = self.parallel(|b, i| b.new_episode(seed.wrapping_add(i as u64)), n)?;
+        for (i, (slot, e)) in self.slots.iter_mut().zip(episodes).enumerate() {
+            obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].copy_from_slice(&e.observation());
+            slot.episode = Some(e);
+            slot.seeds = Xoshiro256PlusPlus::seed_from_u64(
+                seed.wrapping_add(i as u64) ^ 0xA5A5_5A5A_F00D_CAFE,
+            );
+            slot.needs_reset = false;
+        }
+        Ok(())
+    }
+
+    /// Run `f` for every env index on up to `threads` threads; results in index order.
+    fn parallel<T: Send>(
+        &self,
+        f: impl Fn(&Self, usize) -> Result<T, FlightError> + Sync,
+        n: usize,
+    ) -> Result<Vec<T>, FlightError> {
+        let threads = self.threads.min(n).max(1);
+        let chunk = n.div_ceil(threads);
+        let results: Vec<Result<Vec<T>, FlightError>> = std::thread::scope(|sc| {
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    let f = &f;
+                    sc.spawn(move || {
+                        ((t * chunk)..((t + 1) * chunk).min(n))
+                            .map(|i| f(self, i))
+                            .collect()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("batch worker"))
+                .collect()
+        });
+        let mut out = Vec::with_capacity(n);
+        for r in results {
+            out.extend(r?);
+        }
+        Ok(out)
+    }
+
+    /// Step every env with `actions` (n x 2, in the action mode's units). Envs that ended on the
+    /// previous call are reset instead (reward 0, not done), with their next seed. Each thread
+    /// writes its envs' rows of the outputs directly.
+    pub fn step(&mut self, actions: &[f64], out: StepOut<'_>) -> Result<(), FlightError> {
+        let n = self.slots.len();
+        if actions.len() != 2 * n {
+            return Err(FlightError::Setpoint(format!(
+                "actions: expected {} values, got {}",
+                2 * n,
+                actions.len()
+            )));
+        }
+        if let Some(v) = actions.iter().find(|v| !v.is_finite()) {
+            return Err(FlightError::Setpoint(format!("action {v} is not finite")));
+        }
+        let reset_seeds: Vec<Option<u64>> = self
+            .slots
+            .iter_mut()
+            .map(|s| s.needs_reset.then(|| s.seeds.next_u64()))
+            .collect();
+        let mode = self.mode;
+        let max_step = self.task.search_region.max_step_m;
+        let chunk = n.div_ceil(self.threads.min(n).max(1));
+        let (task, plant, controller, wind, turbulence) = (
+            &self.task,
+            &self.plant,
+            self.controller,
+            &self.wind,
+            self.turbulence,
+        );
+        let StepOut {
+            obs,
+            reward,
+            terminated,
+            truncated,
+            throttle_pct,
+            cost,
+            soared,
+        } = out;
+        let results: Vec<Result<(), FlightError>> = std::thread::scope(|sc| {
+            let handles: Vec<_> = self
+                .slots
+                .chunks_mut(chunk)
+                .zip(obs.chunks_mut(chunk * OBSERVATION_LEN))
+                .zip(reward.chunks_mut(chunk))
+                .zip(terminated.chunks_mut(chunk))
+                .zip(truncated.chunks_mut(chunk))
+                .zip(throttle_pct.chunks_mut(chunk))
+                .zip(cost.chunks_mut(chunk))
+                .zip(soared.chunks_mut(chunk))
+                .enumerate()
+                .map(
+                    |(t, (((((((slots, obs), reward), term), trunc), thr), cost), soared))| {
+                        let reset_seeds = &reset_seeds;
+                        sc.spawn(move || -> Result<(), FlightError> {
+                            for (k, slot) in slots.iter_mut().enumerate() {
+                                let i = t * chunk + k;
+                                let row = &mut obs[k * OBSERVATION_LEN..(k + 1) * OBSERVATION_LEN];
+                                if let Some(seed) = reset_seeds[i] {
+                                    let e = Episode::new(
+                                        task,
+                                        plant.clone(),
+                                        controller,
+                                        wind.clone(),
+                                        seed,
+                                        turbulence,
+                                    )?;
+                                    row.copy_from_slice(&e.observation());
+                                    slot.episode = Some(e);
+                                    slot.needs_reset = false;
+                                    (reward[k], term[k], trunc[k], thr[k], cost[k], soared[k]) =
+                                        (0.0, false, false, 0.0, 0.0, false);
+                                    continue;
+                                }
+                                let e = slot
+                                    .episode
+                                    .as_mut()
+                                    .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
+                                let (a, b) = (actions[2 * i], actions[2 * i + 1]);
+                                let (x, z) = match mode {
+                                    ActionMode::Delta => {
+                                        let sp = e.flight().setpoint();
+                                        (sp[0] + a * max_step, sp[2] + b * max_step)
+                                    }
+                                    ActionMode::Absolute => {
+                                        let g = &e.flight().plant().config().tunnel;
+                                        let (xe, ze) =
+                                            g.ramp_top_edge(e.flight().plant().slope_deg());
+                                        (xe + a, ze + b)
+                                    }
+                                };
+                                let d = e.step(x, z)?;
+                                slot.needs_reset = d.terminated || d.truncated;
+                                row.copy_from_slice(&e.observation());
+                                (reward[k], term[k], trunc[k]) =
+                                    (d.reward, d.terminated, d.truncated);
+                                (thr[k], cost[k], soared[k]) =
+                                    (d.terms.throttle_pct, d.cost, d.soared);
+                            }
+                            Ok(())
+                        })
+                    },
+                )
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("batch worker"))
+                .collect()
+        });
+        results.into_iter().collect()
+    }
+
+    /// Env i's episode (None before the first reset).
+    pub fn episode(&self, i: usize) -> Option<&Episode> {
+        self.slots.get(i).and_then(|s| s.episode.as_ref())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aosoar_wind::BuiltinWind;
+
+    #[test]
+    fn env_i_of_a_batch_seeded_s_is_a_single_episode_seeded_s_plus_i() {
+        let plant = Arc::new(PlantConfig::default_config());
+        let wind = WindSource::Builtin(Arc::new(
+            BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
+        ));
+        let mut task = Task::load("default").unwrap();
+        task.decision_period_s = 1.0;
+        let c = ControllerConfig::default_config();
+        let n = 3;
+        let mut b = Batch::new(
+            task.clone(),
+            plant.clone(),
+            c,
+            wind.clone(),
+            true,
+            ActionMode::Delta,
+            n,
+            2,
+        );
+        let mut obs = vec![0.0f32; n * OBSERVATION_LEN];
+        b.reset(10, &mut obs).unwrap();
+        let (mut r, mut te, mut tr, mut th, mut co, mut so) = (
+            vec![0.0; n],
+            vec![false; n],
+            vec![false; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![false; n],
+        );
+        let actions = vec![0.5, -0.2, 0.0, 0.0, -0.5, 0.3];
+        b.step(
+            &actions,
+            StepOut {
+                obs: &mut obs,
+                reward: &mut r,
+                terminated: &mut te,
+                truncated: &mut tr,
+                throttle_pct: &mut th,
+                cost: &mut co,
+                soared: &mut so,
+            },
+        )
+        .unwrap();
+        for i in 0..n {
+            let mut e =
+                Episode::new(&task, plant.clone(), c, wind.clone(), 10 + i as u64, true).unwrap();
+            let sp = e.flight().setpoint();
+            let d = e
+                .step(
+                    sp[0] + actions[2 * i] * 0.3,
+                    sp[2] + actions[2 * i + 1] * 0.3,
+                )
+                .unwrap();
+            assert_eq!(d.reward, r[i]);
+            assert_eq!(
+                &e.observation()[..],
+                &obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN]
+            );
+        }
+    }
+}
