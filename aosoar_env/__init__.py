@@ -11,9 +11,9 @@ where a name ends in ``_deg``.
 
 import gymnasium as _gym
 
-from . import control, physics
+from . import control, physics, vector
 
-__all__ = ["control", "physics"]
+__all__ = ["control", "physics", "vector"]
 
 if "AOSoar-v0" not in _gym.registry:
     _gym.register(
