@@ -42,6 +42,24 @@ OBSERVATION_NAMES = (
 )  # fmt: skip
 
 
+def check_modes(action_mode: str, render_mode: str | None) -> None:
+    """The env's and the vector env's shared argument checks."""
+    if action_mode not in ("delta", "absolute"):
+        raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
+    if render_mode is not None:
+        raise ValueError(f"render_mode: {render_mode!r} is not supported yet")
+
+
+def single_spaces(action_mode: str, region_from_edge) -> tuple[spaces.Box, spaces.Box]:
+    """(observation space, action space) of one env; absolute actions span the search region."""
+    observation = spaces.Box(-np.inf, np.inf, (len(OBSERVATION_NAMES),), np.float32)
+    if action_mode == "delta":
+        return observation, spaces.Box(-1.0, 1.0, (2,), np.float32)
+    (x0, x1), (z0, z1) = region_from_edge
+    low, high = np.array([x0, z0], np.float32), np.array([x1, z1], np.float32)
+    return observation, spaces.Box(low, high, dtype=np.float32)
+
+
 class AOSoarEnv(gym.Env):
     """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility."""
 
@@ -58,10 +76,7 @@ class AOSoarEnv(gym.Env):
         config: str | os.PathLike | None = None,
         render_mode: str | None = None,
     ):
-        if action_mode not in ("delta", "absolute"):
-            raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
-        if render_mode is not None:
-            raise ValueError(f"render_mode: {render_mode!r} is not supported yet")
+        check_modes(action_mode, render_mode)
         self._core = _core.EnvCore(
             os.fspath(task),
             bool(turbulence),
@@ -71,14 +86,9 @@ class AOSoarEnv(gym.Env):
         )
         self.action_mode = action_mode
         self.render_mode = render_mode
-        self.observation_space = spaces.Box(-np.inf, np.inf, (len(OBSERVATION_NAMES),), np.float32)
-        if action_mode == "delta":
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        else:
-            (x0, x1), (z0, z1) = self._core.region_from_edge
-            self.action_space = spaces.Box(
-                np.array([x0, z0], np.float32), np.array([x1, z1], np.float32), dtype=np.float32
-            )
+        self.observation_space, self.action_space = single_spaces(
+            action_mode, self._core.region_from_edge
+        )
         self._reset_done = False
 
     @property

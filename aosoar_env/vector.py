@@ -12,12 +12,11 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from .env import OBSERVATION_NAMES
+from .env import OBSERVATION_NAMES, check_modes, single_spaces
 
 
 class AOSoarVectorEnv(VectorEnv):
@@ -38,10 +37,7 @@ class AOSoarVectorEnv(VectorEnv):
         config: str | os.PathLike | None = None,
         render_mode: str | None = None,
     ):
-        if action_mode not in ("delta", "absolute"):
-            raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
-        if render_mode is not None:
-            raise ValueError(f"render_mode: {render_mode!r} is not supported yet")
+        check_modes(action_mode, render_mode)
         self._core = _core.VecEnvCore(
             os.fspath(task),
             int(num_envs),
@@ -54,19 +50,11 @@ class AOSoarVectorEnv(VectorEnv):
         )
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        n_obs = len(OBSERVATION_NAMES)
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
-        if action_mode == "delta":
-            self.single_action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        else:
-            single = _core.EnvCore(os.fspath(task))
-            (x0, x1), (z0, z1) = single.region_from_edge
-            self.single_action_space = spaces.Box(
-                np.array([x0, z0], np.float32), np.array([x1, z1], np.float32), dtype=np.float32
-            )
+        region = _core.EnvCore(os.fspath(task)).region_from_edge
+        self.single_observation_space, self.single_action_space = single_spaces(action_mode, region)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n = self.num_envs
+        n, n_obs = self.num_envs, len(OBSERVATION_NAMES)
         self._obs = np.zeros((n, n_obs), np.float32)
         self._reward = np.zeros(n, np.float64)
         self._terminated = np.zeros(n, bool)

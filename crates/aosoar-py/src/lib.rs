@@ -505,6 +505,23 @@ fn fly<'py>(
     Ok(d)
 }
 
+/// A task by name or path, with the env's overrides applied and validated.
+fn load_task(
+    task: &str,
+    decision_period_s: Option<f64>,
+    horizon_s: Option<f64>,
+) -> PyResult<aosoar_flight::Task> {
+    let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
+    if let Some(d) = decision_period_s {
+        task.decision_period_s = d;
+    }
+    if let Some(h) = horizon_s {
+        task.horizon_s = h;
+    }
+    task.validate().map_err(value_error)?;
+    Ok(task)
+}
+
 /// One environment's Rust side: a task and the episode being flown. Python's `AOSoarEnv` wraps it;
 /// each `step` crosses the boundary once per decision, the 500 Hz loop runs with the GIL released.
 #[pyclass(module = "aosoar_env._core")]
@@ -548,14 +565,7 @@ impl EnvCore {
         config: Option<PathBuf>,
     ) -> PyResult<Self> {
         let ctx = context(config)?;
-        let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
-        if let Some(d) = decision_period_s {
-            task.decision_period_s = d;
-        }
-        if let Some(h) = horizon_s {
-            task.horizon_s = h;
-        }
-        task.validate().map_err(value_error)?;
+        let task = load_task(task, decision_period_s, horizon_s)?;
         Ok(Self {
             ctx,
             task,
@@ -698,14 +708,7 @@ impl VecEnvCore {
             return Err(value_error("num_envs: must be at least 1"));
         }
         let ctx = context(config)?;
-        let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
-        if let Some(d) = decision_period_s {
-            task.decision_period_s = d;
-        }
-        if let Some(h) = horizon_s {
-            task.horizon_s = h;
-        }
-        task.validate().map_err(value_error)?;
+        let task = load_task(task, decision_period_s, horizon_s)?;
         let threads =
             threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
         let mode = if absolute {
