@@ -149,10 +149,6 @@ pub fn step(
         -i.pitch_filtered,
         p.preferred_thrust_increment,
     ];
-    let mut init = *warm;
-    for k in 0..3 {
-        init[k] = init[k].clamp(u_min[k].min(u_max[k]), u_max[k].max(u_min[k]));
-    }
     let sol = wls_alloc(
         &WlsProblem {
             g: &g_row_major,
@@ -164,7 +160,8 @@ pub fn step(
             wv: &p.wv,
             wu: &p.wu,
             u_pref: &u_pref,
-            u_init: Some(&init),
+            // The previous solution; the solver clips it into this tick's box.
+            u_init: Some(&warm[..]),
         },
         &WlsSettings {
             gamma: p.gamma,

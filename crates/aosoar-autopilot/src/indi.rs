@@ -83,7 +83,6 @@ pub fn step(
     let g = effectiveness(p, airspeed_mps);
     let mut u_min = [0.0; 4];
     let mut u_max = [0.0; 4];
-    let mut init = *warm;
     // Preferred: every surface back to neutral (this also centres the ailerons' common mode,
     // which no objective sees).
     let mut u_pref = [0.0; 4];
@@ -91,7 +90,6 @@ pub fn step(
         u_pref[k] = -actuators_filtered[k];
         u_min[k] = -limits_rad[k] - actuators_filtered[k];
         u_max[k] = limits_rad[k] - actuators_filtered[k];
-        init[k] = init[k].clamp(u_min[k].min(u_max[k]), u_max[k].max(u_min[k]));
     }
     let sol = wls_alloc(
         &WlsProblem {
@@ -104,7 +102,8 @@ pub fn step(
             wv: &p.wv,
             wu: &p.wu,
             u_pref: &u_pref,
-            u_init: Some(&init),
+            // The previous solution; the solver clips it into this tick's box.
+            u_init: Some(&warm[..]),
         },
         &WlsSettings {
             gamma: p.gamma,
