@@ -6,6 +6,7 @@ use aosoar_plant::config::{ConfigPaths, PlantConfig};
 use aosoar_plant::equilibria::{self, SearchWindow};
 use aosoar_plant::trim::{self as trimming, GlidePolar};
 use aosoar_wind::{BuiltinWind, GriddedWind, WindSource};
+use numpy::ndarray::ArrayD;
 use numpy::{
     IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
     PyUntypedArrayMethods,
@@ -149,6 +150,23 @@ fn same_shape(a: &PyReadonlyArrayDyn<'_, f64>, b: &PyReadonlyArrayDyn<'_, f64>) 
     Ok(())
 }
 
+/// Evaluate `f` at every point (x, y, z) of same-shaped arrays, giving `N` arrays of that shape
+/// (in standard layout, whatever the inputs' strides).
+fn map_points<const N: usize>(
+    x: &ArrayD<f64>,
+    y: &ArrayD<f64>,
+    z: &ArrayD<f64>,
+    f: impl Fn([f64; 3]) -> [f64; N],
+) -> [ArrayD<f64>; N] {
+    let mut values: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(x.len()));
+    for ((xi, yi), zi) in x.iter().zip(y.iter()).zip(z.iter()) {
+        for (column, v) in values.iter_mut().zip(f([*xi, *yi, *zi])) {
+            column.push(v);
+        }
+    }
+    values.map(|v| ArrayD::from_shape_vec(x.raw_dim(), v).expect("one value per point"))
+}
+
 #[pyfunction]
 #[pyo3(signature = (airspeed, config=None))]
 fn sink_rate<'py>(
@@ -190,22 +208,10 @@ fn wind<'py>(
         y.as_array().to_owned(),
         z.as_array().to_owned(),
     );
-    let (u, v, w) = py.detach(|| {
+    let [u, v, w] = py.detach(|| {
         let mut s = source.sampler();
         s.set_conditions(wind_speed, slope_deg);
-        let mut u = x.clone();
-        let mut v = x.clone();
-        let mut w = x.clone();
-        for (((ui, vi), wi), ((xi, yi), zi)) in u
-            .iter_mut()
-            .zip(v.iter_mut())
-            .zip(w.iter_mut())
-            .zip(x.iter().zip(y.iter()).zip(z.iter()))
-        {
-            let s = s.mean([*xi, *yi, *zi]).velocity;
-            (*ui, *vi, *wi) = (s[0], s[1], s[2]);
-        }
-        (u, v, w)
+        map_points(&x, &y, &z, |p| s.mean(p).velocity)
     });
     Ok((u.into_pyarray(py), v.into_pyarray(py), w.into_pyarray(py)))
 }
@@ -230,14 +236,10 @@ fn turbulence_intensity<'py>(
         y.as_array().to_owned(),
         z.as_array().to_owned(),
     );
-    let out = py.detach(|| {
+    let [out] = py.detach(|| {
         let mut s = ctx.builtin.sampler();
         s.set_conditions(wind_speed, slope_deg);
-        let mut out = x.clone();
-        for (o, ((xi, yi), zi)) in out.iter_mut().zip(x.iter().zip(y.iter()).zip(z.iter())) {
-            *o = s.turbulence_intensity([*xi, *yi, *zi]);
-        }
-        out
+        map_points(&x, &y, &z, |p| [s.turbulence_intensity(p)])
     });
     Ok(out.into_pyarray(py))
 }
@@ -267,14 +269,13 @@ fn excess_updraft<'py>(
     let ctx = context(config)?;
     let source = ctx.wind_source(model, csv_jet_speed)?;
     let (x, z) = (x.as_array().to_owned(), z.as_array().to_owned());
-    let out = py.detach(|| {
+    let y = ArrayD::zeros(x.raw_dim());
+    let [out] = py.detach(|| {
         let mut s = source.sampler();
         s.set_conditions(wind_speed, slope_deg);
-        let mut out = x.clone();
-        for (o, (xi, zi)) in out.iter_mut().zip(x.iter().zip(z.iter())) {
-            *o = equilibria::excess_updraft(&ctx.polar, &s, *xi, 0.0, *zi);
-        }
-        out
+        map_points(&x, &y, &z, |[px, py, pz]| {
+            [equilibria::excess_updraft(&ctx.polar, &s, px, py, pz)]
+        })
     });
     Ok(out.into_pyarray(py))
 }
