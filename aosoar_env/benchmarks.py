@@ -37,11 +37,10 @@ def main(argv: list[str] | None = None) -> int:
     env.reset(seed=0)
     zero = np.zeros(2, np.float32)
     core = env._core
-    sp = core.setpoint()
 
     def rust_steps():
         for _ in range(args.decisions):
-            core.step(sp[0], sp[2])
+            core.step(0.0, 0.0)
 
     def env_steps():
         for _ in range(args.decisions):

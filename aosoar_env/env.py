@@ -115,10 +115,4 @@ class AOSoarEnv(gym.Env):
         if not self._reset_done:
             raise ValueError("step() before reset(): call reset() first")
         a = np.clip(a, self.action_space.low, self.action_space.high)
-        if self.action_mode == "delta":
-            sp = self._core.setpoint()
-            x, z = sp[0] + a[0] * self._core.max_step_m, sp[2] + a[1] * self._core.max_step_m
-        else:
-            x_edge, z_edge = self._core.top_edge()
-            x, z = x_edge + a[0], z_edge + a[1]
-        return self._core.step(float(x), float(z))
+        return self._core.step(float(a[0]), float(a[1]), self.action_mode == "absolute")

@@ -12,14 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Arc;
 
-/// How an action moves the setpoint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ActionMode {
-    /// (dx, dz) in [-1, 1], times the task's largest step, added to the setpoint.
-    Delta,
-    /// (x, z) relative to the ramp's top edge, m.
-    Absolute,
-}
+pub use crate::episode::ActionMode;
 
 struct Slot {
     episode: Option<Episode>,
@@ -169,7 +162,6 @@ impl Batch {
             .map(|s| s.needs_reset.then(|| s.seeds.next_u64()))
             .collect();
         let mode = self.mode;
-        let max_step = self.task.search_region.max_step_m;
         let chunk = n.div_ceil(self.threads.min(n).max(1));
         let (task, plant, controller, wind, turbulence) = (
             &self.task,
@@ -227,19 +219,7 @@ impl Batch {
                                     .as_mut()
                                     .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
                                 let (a, b) = (actions[2 * i], actions[2 * i + 1]);
-                                let (x, z) = match mode {
-                                    ActionMode::Delta => {
-                                        let sp = e.flight().setpoint();
-                                        (sp[0] + a * max_step, sp[2] + b * max_step)
-                                    }
-                                    ActionMode::Absolute => {
-                                        let g = &e.flight().plant().config().tunnel;
-                                        let (xe, ze) =
-                                            g.ramp_top_edge(e.flight().plant().slope_deg());
-                                        (xe + a, ze + b)
-                                    }
-                                };
-                                let d = e.step(x, z)?;
+                                let d = e.step_action(a, b, mode)?;
                                 slot.needs_reset = d.terminated || d.truncated;
                                 row.copy_from_slice(&e.observation());
                                 (reward[k], term[k], trunc[k]) =

@@ -17,6 +17,15 @@ use std::sync::Arc;
 /// Length of [`Episode::observation`].
 pub const OBSERVATION_LEN: usize = 21;
 
+/// How an action moves the setpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActionMode {
+    /// (dx, dz) in [-1, 1], times the task's largest step, added to the setpoint.
+    Delta,
+    /// (x, z) relative to the ramp's top edge, m.
+    Absolute,
+}
+
 /// What one decision gave.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decision {
@@ -171,6 +180,28 @@ impl Episode {
             time_s,
         };
         Ok(self.last)
+    }
+
+    /// Fly one decision for an action in `mode`'s units (see [`ActionMode`]).
+    pub fn step_action(
+        &mut self,
+        a: f64,
+        b: f64,
+        mode: ActionMode,
+    ) -> Result<Decision, FlightError> {
+        let (x, z) = match mode {
+            ActionMode::Delta => {
+                let sp = self.flight.setpoint();
+                let step = self.task.search_region.max_step_m;
+                (sp[0] + a * step, sp[2] + b * step)
+            }
+            ActionMode::Absolute => {
+                let plant = self.flight.plant();
+                let (xe, ze) = plant.config().tunnel.ramp_top_edge(plant.slope_deg());
+                (xe + a, ze + b)
+            }
+        };
+        self.step(x, z)
     }
 
     pub fn last(&self) -> &Decision {

@@ -600,13 +600,16 @@ impl EnvCore {
         Ok((obs, info))
     }
 
-    /// Fly one decision towards (x, z), tunnel frame: (obs, reward, terminated, truncated, info).
+    /// Fly one decision for the action (a, b): a setpoint move in max steps (delta) or a setpoint
+    /// relative to the top edge, m (`absolute`). Returns (obs, reward, terminated, truncated, info).
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (a, b, absolute=false))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        x: f64,
-        z: f64,
+        a: f64,
+        b: f64,
+        absolute: bool,
     ) -> PyResult<(
         Bound<'py, PyArray1<f32>>,
         f64,
@@ -618,7 +621,14 @@ impl EnvCore {
             .episode
             .as_mut()
             .ok_or_else(|| value_error("step() before reset(): call reset() first"))?;
-        let d = py.detach(|| episode.step(x, z)).map_err(value_error)?;
+        let mode = if absolute {
+            aosoar_flight::episode::ActionMode::Absolute
+        } else {
+            aosoar_flight::episode::ActionMode::Delta
+        };
+        let d = py
+            .detach(|| episode.step_action(a, b, mode))
+            .map_err(value_error)?;
         let obs = PyArray1::from_slice(py, &episode.observation());
         Ok((
             obs,
