@@ -38,6 +38,11 @@ class AOSoarVectorEnv(VectorEnv):
         render_mode: str | None = None,
     ):
         check_modes(action_mode, render_mode)
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode: {render_mode!r}: the vector env does not render; render a single"
+                " AOSoar-v0 (gymnasium.make) seeded like the env you want to watch"
+            )
         self._core = _core.VecEnvCore(
             os.fspath(task),
             int(num_envs),
@@ -50,7 +55,13 @@ class AOSoarVectorEnv(VectorEnv):
         )
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        region = _core.EnvCore(os.fspath(task)).region_from_edge
+        single = _core.EnvCore(
+            os.fspath(task),
+            decision_period_s=decision_period_s,
+            horizon_s=horizon_s,
+            config=None if config is None else os.fspath(config),
+        )
+        region, self._max_step_m = single.region_from_edge, single.max_step_m
         self.single_observation_space, self.single_action_space = single_spaces(action_mode, region)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -62,7 +73,13 @@ class AOSoarVectorEnv(VectorEnv):
         self._throttle = np.zeros(n, np.float64)
         self._cost = np.zeros(n, np.float64)
         self._soared = np.zeros(n, bool)
+        self._final_obs = np.zeros((n, n_obs), np.float32)
         self._reset_done = False
+
+    @property
+    def max_step_m(self) -> float:
+        """The setpoint move (m) of a delta action of 1."""
+        return self._max_step_m
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -83,7 +100,7 @@ class AOSoarVectorEnv(VectorEnv):
         a = np.ascontiguousarray(np.clip(a, low, high))
         self._core.step(
             a, self._obs, self._reward, self._terminated, self._truncated, self._throttle,
-            self._cost, self._soared,
+            self._cost, self._soared, self._final_obs,
         )  # fmt: skip
         infos = {
             "cost": self._cost.copy(),

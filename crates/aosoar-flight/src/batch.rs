@@ -1,6 +1,7 @@
 //! A batch of episodes stepped together, in parallel threads, writing into caller-provided
 //! arrays: what the native vector env drives. Autoreset follows Gymnasium 1.x's "next step" mode:
-//! an episode that ended on one call is reset on the next, whose action it ignores.
+//! an episode that ended on one call is reset on the next, whose action it ignores; or, for
+//! stable-baselines3, in "same step" mode: reset at once, the final observation kept apart.
 
 use crate::episode::{Episode, OBSERVATION_LEN};
 use crate::flight::FlightError;
@@ -13,6 +14,16 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Arc;
 
 pub use crate::episode::ActionMode;
+
+/// When an ended episode is reset (Gymnasium's `AutoresetMode` names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Autoreset {
+    /// On the next step, which ignores the env's action and returns reward 0.
+    NextStep,
+    /// In the step that ended it: `obs` gets the new episode's first observation and
+    /// `final_obs` the ended one's last (stable-baselines3's `terminal_observation`).
+    SameStep,
+}
 
 struct Slot {
     episode: Option<Episode>,
@@ -28,6 +39,7 @@ pub struct Batch {
     wind: WindSource,
     turbulence: bool,
     mode: ActionMode,
+    autoreset: Autoreset,
     slots: Vec<Slot>,
     threads: usize,
 }
@@ -42,6 +54,9 @@ pub struct StepOut<'a> {
     pub throttle_pct: &'a mut [f64],
     pub cost: &'a mut [f64],
     pub soared: &'a mut [bool],
+    /// The last observation of each env (n x 21): equal to `obs` unless an episode ended and was
+    /// reset in the same step.
+    pub final_obs: &'a mut [f32],
 }
 
 impl Batch {
@@ -70,9 +85,18 @@ impl Batch {
             wind,
             turbulence,
             mode,
+            autoreset: Autoreset::NextStep,
             slots,
             threads: threads.max(1),
         }
+    }
+
+    pub fn set_autoreset(&mut self, autoreset: Autoreset) {
+        self.autoreset = autoreset;
+    }
+
+    pub fn autoreset(&self) -> Autoreset {
+        self.autoreset
     }
 
     pub fn len(&self) -> usize {
@@ -161,7 +185,7 @@ impl Batch {
             .iter_mut()
             .map(|s| s.needs_reset.then(|| s.seeds.next_u64()))
             .collect();
-        let mode = self.mode;
+        let (mode, same_step) = (self.mode, self.autoreset == Autoreset::SameStep);
         let chunk = n.div_ceil(self.threads.min(n).max(1));
         let (task, plant, controller, wind, turbulence) = (
             &self.task,
@@ -178,6 +202,7 @@ impl Batch {
             throttle_pct,
             cost,
             soared,
+            final_obs,
         } = out;
         let results: Vec<Result<(), FlightError>> = std::thread::scope(|sc| {
             let handles: Vec<_> = self
@@ -190,24 +215,33 @@ impl Batch {
                 .zip(throttle_pct.chunks_mut(chunk))
                 .zip(cost.chunks_mut(chunk))
                 .zip(soared.chunks_mut(chunk))
+                .zip(final_obs.chunks_mut(chunk * OBSERVATION_LEN))
                 .enumerate()
                 .map(
-                    |(t, (((((((slots, obs), reward), term), trunc), thr), cost), soared))| {
+                    |(
+                        t,
+                        ((((((((slots, obs), reward), term), trunc), thr), cost), soared), fin),
+                    )| {
                         let reset_seeds = &reset_seeds;
                         sc.spawn(move || -> Result<(), FlightError> {
+                            let new_episode = |seed| {
+                                Episode::new(
+                                    task,
+                                    plant.clone(),
+                                    controller,
+                                    wind.clone(),
+                                    seed,
+                                    turbulence,
+                                )
+                            };
                             for (k, slot) in slots.iter_mut().enumerate() {
                                 let i = t * chunk + k;
-                                let row = &mut obs[k * OBSERVATION_LEN..(k + 1) * OBSERVATION_LEN];
+                                let rows = k * OBSERVATION_LEN..(k + 1) * OBSERVATION_LEN;
+                                let row = &mut obs[rows.clone()];
                                 if let Some(seed) = reset_seeds[i] {
-                                    let e = Episode::new(
-                                        task,
-                                        plant.clone(),
-                                        controller,
-                                        wind.clone(),
-                                        seed,
-                                        turbulence,
-                                    )?;
+                                    let e = new_episode(seed)?;
                                     row.copy_from_slice(&e.observation());
+                                    fin[rows].copy_from_slice(row);
                                     slot.episode = Some(e);
                                     slot.needs_reset = false;
                                     (reward[k], term[k], trunc[k], thr[k], cost[k], soared[k]) =
@@ -222,6 +256,13 @@ impl Batch {
                                 let d = e.step_action(a, b, mode)?;
                                 slot.needs_reset = d.terminated || d.truncated;
                                 row.copy_from_slice(&e.observation());
+                                fin[rows].copy_from_slice(row);
+                                if same_step && slot.needs_reset {
+                                    let e = new_episode(slot.seeds.next_u64())?;
+                                    row.copy_from_slice(&e.observation());
+                                    slot.episode = Some(e);
+                                    slot.needs_reset = false;
+                                }
                                 (reward[k], term[k], trunc[k]) =
                                     (d.reward, d.terminated, d.truncated);
                                 (thr[k], cost[k], soared[k]) =
@@ -292,6 +333,7 @@ mod tests {
                 throttle_pct: &mut th,
                 cost: &mut co,
                 soared: &mut so,
+                final_obs: &mut vec![0.0f32; n * OBSERVATION_LEN],
             },
         )
         .unwrap();
@@ -311,5 +353,64 @@ mod tests {
                 &obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN]
             );
         }
+    }
+
+    /// Same-step autoreset gives, in one step, what next-step autoreset gives in two: the ended
+    /// episode's last observation (as `final_obs`) and the next episode's first one.
+    #[test]
+    fn same_step_autoreset_is_next_step_autoreset_folded_into_one_step() {
+        let plant = Arc::new(PlantConfig::default_config());
+        let wind = WindSource::Builtin(Arc::new(
+            BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
+        ));
+        let mut task = Task::load("no_ramp").unwrap();
+        task.decision_period_s = 0.5;
+        task.horizon_s = 1.0;
+        let n = 2;
+        let run = |autoreset, steps| {
+            let mut b = Batch::new(
+                task.clone(),
+                plant.clone(),
+                ControllerConfig::default_config(),
+                wind.clone(),
+                true,
+                ActionMode::Delta,
+                n,
+                2,
+            );
+            b.set_autoreset(autoreset);
+            let mut obs = vec![0.0f32; n * OBSERVATION_LEN];
+            b.reset(3, &mut obs).unwrap();
+            let mut trace = vec![];
+            for _ in 0..steps {
+                let mut fin = vec![0.0f32; n * OBSERVATION_LEN];
+                let (mut r, mut te, mut tr) = (vec![0.0; n], vec![false; n], vec![false; n]);
+                let (mut th, mut co, mut so) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
+                b.step(
+                    &[0.1, 0.0, 0.0, -0.1],
+                    StepOut {
+                        obs: &mut obs,
+                        reward: &mut r,
+                        terminated: &mut te,
+                        truncated: &mut tr,
+                        throttle_pct: &mut th,
+                        cost: &mut co,
+                        soared: &mut so,
+                        final_obs: &mut fin,
+                    },
+                )
+                .unwrap();
+                trace.push((obs.clone(), fin, r, tr));
+            }
+            trace
+        };
+        let next = run(Autoreset::NextStep, 3);
+        let same = run(Autoreset::SameStep, 2);
+        // Step 2 truncates (horizon 1 s): same-step returns next-step's step 3 observation.
+        assert!(next[1].3.iter().all(|&t| t) && same[1].3.iter().all(|&t| t));
+        assert_eq!(same[1].1, next[1].0);
+        assert_eq!(same[1].0, next[2].0);
+        assert_eq!(same[1].2, next[1].2);
+        assert_eq!(same[0].0, next[0].0);
     }
 }

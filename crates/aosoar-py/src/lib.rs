@@ -464,6 +464,24 @@ fn fly<'py>(
         (out, end)
     });
     let end = end.map_err(value_error)?;
+    let d = samples_dict(py, &samples)?;
+    let t = flight.total().mean();
+    let cost = PyDict::new(py);
+    cost.set_item("cost", flight.total().cost(flight.cost_gains()))?;
+    cost.set_item("throttle_pct", t.throttle_pct)?;
+    cost.set_item("abs_xdot", t.abs_xdot_mps)?;
+    cost.set_item("abs_zdot", t.abs_zdot_mps)?;
+    cost.set_item("abs_pitch_rate", t.abs_pitch_rate_rad_s)?;
+    d.set_item("mean_cost_terms", cost)?;
+    d.set_item("end", end.map(|e| e.reason()))?;
+    Ok(d)
+}
+
+/// Flight samples as a dict of numpy columns (tunnel frame, m, m/s, deg, rad/s, %).
+fn samples_dict<'py>(
+    py: Python<'py>,
+    samples: &[aosoar_flight::Sample],
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let col =
         |f: &dyn Fn(&aosoar_flight::Sample) -> f64| PyArray1::from_iter(py, samples.iter().map(f));
@@ -494,15 +512,6 @@ fn fly<'py>(
     d.set_item("airspeed", col(&|s| s.airspeed_mps))?;
     d.set_item("jet_speed", col(&|s| s.jet_speed_mps))?;
     d.set_item("slope_deg", col(&|s| s.slope_deg))?;
-    let t = flight.total().mean();
-    let cost = PyDict::new(py);
-    cost.set_item("cost", flight.total().cost(flight.cost_gains()))?;
-    cost.set_item("throttle_pct", t.throttle_pct)?;
-    cost.set_item("abs_xdot", t.abs_xdot_mps)?;
-    cost.set_item("abs_zdot", t.abs_zdot_mps)?;
-    cost.set_item("abs_pitch_rate", t.abs_pitch_rate_rad_s)?;
-    d.set_item("mean_cost_terms", cost)?;
-    d.set_item("end", end.map(|e| e.reason()))?;
     Ok(d)
 }
 
@@ -531,6 +540,9 @@ struct EnvCore {
     task: aosoar_flight::Task,
     turbulence: bool,
     episode: Option<aosoar_flight::Episode>,
+    /// Record every n-th tick of each decision (0: none), for the per-tick flight log.
+    trace_every: usize,
+    trace: Vec<aosoar_flight::Sample>,
 }
 
 fn decision_info<'py>(py: Python<'py>, e: &aosoar_flight::Episode) -> PyResult<Bound<'py, PyDict>> {
@@ -572,6 +584,8 @@ impl EnvCore {
             task,
             turbulence,
             episode: None,
+            trace_every: 0,
+            trace: Vec::new(),
         })
     }
 
@@ -626,8 +640,18 @@ impl EnvCore {
         } else {
             aosoar_flight::episode::ActionMode::Delta
         };
+        let (every, trace) = (self.trace_every, &mut self.trace);
+        trace.clear();
         let d = py
-            .detach(|| episode.step_action(a, b, mode))
+            .detach(|| {
+                let mut k = 0usize;
+                episode.step_action_traced(a, b, mode, |f| {
+                    k += 1;
+                    if every > 0 && (k.is_multiple_of(every) || f.ended().is_some()) {
+                        trace.push(f.sample());
+                    }
+                })
+            })
             .map_err(value_error)?;
         let obs = PyArray1::from_slice(py, &episode.observation());
         Ok((
@@ -637,6 +661,30 @@ impl EnvCore {
             d.truncated,
             decision_info(py, episode)?,
         ))
+    }
+
+    /// The ticks recorded during the last step (see `trace_every`), as numpy columns.
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        samples_dict(py, &self.trace)
+    }
+
+    /// Record every n-th 500 Hz tick of each step for `trace()` (0: record nothing).
+    #[getter]
+    fn get_trace_every(&self) -> usize {
+        self.trace_every
+    }
+    #[setter]
+    fn set_trace_every(&mut self, every: usize) {
+        self.trace_every = every;
+    }
+
+    /// The true state now (position, attitude, ... as in `trace()`, one row), for rendering.
+    fn sample<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let e = self
+            .episode
+            .as_ref()
+            .ok_or_else(|| value_error("reset() first"))?;
+        samples_dict(py, &[e.flight().sample()])
     }
 
     /// The search region now: ((x_min, x_max), (z_min, z_max)), tunnel frame, m.
@@ -703,7 +751,7 @@ struct VecEnvCore {
 #[pymethods]
 impl VecEnvCore {
     #[new]
-    #[pyo3(signature = (task, num_envs, absolute=false, turbulence=true, decision_period_s=None, horizon_s=None, threads=None, config=None))]
+    #[pyo3(signature = (task, num_envs, absolute=false, turbulence=true, decision_period_s=None, horizon_s=None, threads=None, config=None, autoreset="next_step"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         task: &str,
@@ -714,7 +762,18 @@ impl VecEnvCore {
         horizon_s: Option<f64>,
         threads: Option<usize>,
         config: Option<PathBuf>,
+        autoreset: &str,
     ) -> PyResult<Self> {
+        use aosoar_flight::batch::Autoreset;
+        let autoreset = match autoreset {
+            "next_step" => Autoreset::NextStep,
+            "same_step" => Autoreset::SameStep,
+            other => {
+                return Err(value_error(format!(
+                    "autoreset: {other:?} is not 'next_step' or 'same_step'"
+                )));
+            }
+        };
         if num_envs == 0 {
             return Err(value_error("num_envs: must be at least 1"));
         }
@@ -727,7 +786,7 @@ impl VecEnvCore {
         } else {
             aosoar_flight::batch::ActionMode::Delta
         };
-        let batch = aosoar_flight::batch::Batch::new(
+        let mut batch = aosoar_flight::batch::Batch::new(
             task,
             ctx.config.clone(),
             aosoar_autopilot::ControllerConfig::default_config(),
@@ -737,6 +796,7 @@ impl VecEnvCore {
             num_envs,
             threads,
         );
+        batch.set_autoreset(autoreset);
         Ok(Self { batch })
     }
 
@@ -748,6 +808,13 @@ impl VecEnvCore {
         mut obs: numpy::PyReadwriteArray2<'_, f32>,
     ) -> PyResult<()> {
         let obs = obs.as_slice_mut().map_err(value_error)?;
+        let want = self.batch.len() * aosoar_flight::episode::OBSERVATION_LEN;
+        if obs.len() != want {
+            return Err(value_error(format!(
+                "obs: expected {want} values, got {}",
+                obs.len()
+            )));
+        }
         let batch = &mut self.batch;
         py.detach(|| batch.reset(seed, obs)).map_err(value_error)
     }
@@ -765,6 +832,7 @@ impl VecEnvCore {
         mut throttle_pct: numpy::PyReadwriteArray1<'_, f64>,
         mut cost: numpy::PyReadwriteArray1<'_, f64>,
         mut soared: numpy::PyReadwriteArray1<'_, bool>,
+        mut final_obs: numpy::PyReadwriteArray2<'_, f32>,
     ) -> PyResult<()> {
         let actions = actions.as_slice().map_err(value_error)?.to_vec();
         let out = aosoar_flight::batch::StepOut {
@@ -775,7 +843,25 @@ impl VecEnvCore {
             throttle_pct: throttle_pct.as_slice_mut().map_err(value_error)?,
             cost: cost.as_slice_mut().map_err(value_error)?,
             soared: soared.as_slice_mut().map_err(value_error)?,
+            final_obs: final_obs.as_slice_mut().map_err(value_error)?,
         };
+        let n = self.batch.len();
+        let obs_len = n * aosoar_flight::episode::OBSERVATION_LEN;
+        let sizes = [
+            ("obs", out.obs.len(), obs_len),
+            ("final_obs", out.final_obs.len(), obs_len),
+            ("reward", out.reward.len(), n),
+            ("terminated", out.terminated.len(), n),
+            ("truncated", out.truncated.len(), n),
+            ("throttle_pct", out.throttle_pct.len(), n),
+            ("cost", out.cost.len(), n),
+            ("soared", out.soared.len(), n),
+        ];
+        if let Some((name, got, want)) = sizes.iter().find(|(_, got, want)| got != want) {
+            return Err(value_error(format!(
+                "{name}: expected {want} values, got {got}"
+            )));
+        }
         let batch = &mut self.batch;
         py.detach(|| batch.step(&actions, out)).map_err(value_error)
     }
