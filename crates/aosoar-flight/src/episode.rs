@@ -144,6 +144,16 @@ impl Episode {
     /// is clipped to the search region; a non-finite one is refused and changes nothing. A
     /// setpoint the flight refuses (outside the jet's core) keeps the previous one.
     pub fn step(&mut self, x: f64, z: f64) -> Result<Decision, FlightError> {
+        self.step_traced(x, z, |_| {})
+    }
+
+    /// [`Episode::step`], calling `each` after every 500 Hz tick (for a per-tick flight log).
+    pub fn step_traced(
+        &mut self,
+        x: f64,
+        z: f64,
+        each: impl FnMut(&Flight),
+    ) -> Result<Decision, FlightError> {
         if !(x.is_finite() && z.is_finite()) {
             return Err(FlightError::Setpoint(format!(
                 "action ({x}, {z}) is not finite"
@@ -160,7 +170,7 @@ impl Episode {
             self.flight.set_setpoint(sp)?;
         }
         self.flight.take_window();
-        let end = self.flight.run(self.task.decision_period_s, |_| {})?;
+        let end = self.flight.run(self.task.decision_period_s, each)?;
         let terms = self.flight.window().mean();
         let cost = self.flight.window().cost(self.flight.cost_gains());
         let time_s = self.flight.plant().time_s();
@@ -169,17 +179,30 @@ impl Episode {
             terms,
             cost,
             reward: if terminated {
-                -self.task.cost.crash_penalty
+                -self.crash_penalty(time_s)
             } else {
                 -cost
             },
             terminated,
-            truncated: !terminated && time_s >= self.task.horizon_s - 1e-9,
+            // Half a tick of slack: the clock sums 2 ms steps and drifts by ~1e-8 s in 30 min.
+            truncated: !terminated
+                && time_s >= self.task.horizon_s - 0.5 * self.flight.plant().dt_s(),
             end,
             soared: terms.throttle_pct < self.task.cost.soared_throttle_pct,
             time_s,
         };
         Ok(self.last)
+    }
+
+    /// The penalty of a flight ending at `time_s`: the task's fixed part plus its part per decision
+    /// left unflown, so that ending early never costs less than flying on.
+    pub fn crash_penalty(&self, time_s: f64) -> f64 {
+        let c = &self.task.cost;
+        let slack = 0.5 * self.flight.plant().dt_s();
+        let left = ((self.task.horizon_s - time_s - slack) / self.task.decision_period_s)
+            .ceil()
+            .max(0.0);
+        c.crash_penalty + c.crash_penalty_per_remaining_decision * left
     }
 
     /// Fly one decision for an action in `mode`'s units (see [`ActionMode`]).
@@ -188,6 +211,17 @@ impl Episode {
         a: f64,
         b: f64,
         mode: ActionMode,
+    ) -> Result<Decision, FlightError> {
+        self.step_action_traced(a, b, mode, |_| {})
+    }
+
+    /// [`Episode::step_action`], calling `each` after every tick.
+    pub fn step_action_traced(
+        &mut self,
+        a: f64,
+        b: f64,
+        mode: ActionMode,
+        each: impl FnMut(&Flight),
     ) -> Result<Decision, FlightError> {
         let (x, z) = match mode {
             ActionMode::Delta => {
@@ -201,7 +235,7 @@ impl Episode {
                 (xe + a, ze + b)
             }
         };
-        self.step(x, z)
+        self.step_traced(x, z, each)
     }
 
     pub fn last(&self) -> &Decision {
@@ -299,6 +333,18 @@ mod tests {
     }
 
     #[test]
+    fn a_crash_costs_at_least_the_rest_of_the_horizon_at_full_throttle() {
+        let (p, w) = parts();
+        let task = Task::load("default").unwrap();
+        let e = Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).unwrap();
+        let full_throttle = 100.0 * task.cost.k1_per_pct;
+        // 600 s horizon, 5 s decisions: a crash in the first decision leaves 120 unflown.
+        assert_eq!(e.crash_penalty(2.0), 1000.0 + 120.0 * full_throttle);
+        assert_eq!(e.crash_penalty(600.0), 1000.0);
+        assert!(e.crash_penalty(300.0) > 60.0 * full_throttle);
+    }
+
+    #[test]
     fn non_finite_action_is_refused_and_changes_nothing() {
         let (p, w) = parts();
         let task = Task::load("no_ramp").unwrap();
@@ -309,5 +355,19 @@ mod tests {
         let d = e.step(-1.5, 1.4).unwrap();
         assert!((d.time_s - 5.0).abs() < 1e-9);
         assert!((d.terms.throttle_pct - 38.0).abs() < 4.0);
+    }
+
+    #[test]
+    fn a_horizon_of_n_decisions_truncates_after_n_despite_the_clocks_rounding() {
+        let (p, w) = parts();
+        let mut task = Task::load("no_ramp").unwrap();
+        task.horizon_s = 1800.0;
+        task.decision_period_s = 300.0;
+        let mut e =
+            Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).unwrap();
+        let sp = e.flight().setpoint();
+        let steps: Vec<_> = (0..6).map(|_| e.step(sp[0], sp[2]).unwrap()).collect();
+        assert!(steps[..5].iter().all(|d| !d.truncated));
+        assert!(steps[5].truncated, "t = {}", steps[5].time_s);
     }
 }

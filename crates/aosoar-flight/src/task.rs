@@ -73,6 +73,8 @@ pub struct TaskCost {
     pub k3_s_per_m: f64,
     pub k4_s_per_rad: f64,
     pub crash_penalty: f64,
+    /// Added to the penalty per decision the crash leaves unflown before the horizon.
+    pub crash_penalty_per_remaining_decision: f64,
     pub soared_throttle_pct: f64,
 }
 
@@ -228,6 +230,12 @@ impl Task {
         check_range("cost.k3_s_per_m", c.k3_s_per_m, 0.0, 1e4)?;
         check_range("cost.k4_s_per_rad", c.k4_s_per_rad, 0.0, 1e4)?;
         check_range("cost.crash_penalty", c.crash_penalty, 0.0, 1e9)?;
+        check_range(
+            "cost.crash_penalty_per_remaining_decision",
+            c.crash_penalty_per_remaining_decision,
+            0.0,
+            1e6,
+        )?;
         check_range(
             "cost.soared_throttle_pct",
             c.soared_throttle_pct,
