@@ -4,7 +4,8 @@ One step is one decision: the paper's INDI + WLS autopilot flies the 6-DOF aircr
 ``decision_period_s`` (default 5 s, AOSearch's averaging window) at 500 Hz, in Rust, towards the
 setpoint the action chose; the reward is minus the AOSearch cost of that decision (paper eq. 6:
 ``k1*T + k2*|xdot| + k3*|zdot| + k4*|q|``, means over the decision), or minus the task's crash
-penalty when the flight ended.
+penalty when the flight ended: a fixed part plus a part per decision left before the horizon (by
+default the cost of full throttle, so that ending a flight early never pays).
 
 Actions (clipped to the action space; NaN or inf raises ``ValueError`` and changes nothing):
 
@@ -23,6 +24,12 @@ decision's mean throttle (%), |xdot|, |zdot| (m/s), |pitch rate| (rad/s); the se
 Termination: crash (with the obstacle's name in ``info["termination"]``) or leaving the jet or
 the hall. Truncation: the task's horizon. Seeding: ``reset(seed=s)`` makes the episode
 reproducible bit for bit.
+
+Rendering (:mod:`aosoar_env.render`): ``render_mode="rgb_array"`` makes ``render()`` return the
+tunnel's side view as a (480, 720, 3) ``uint8`` frame; ``"human"`` shows it in a matplotlib
+window after each reset and step (4 frames/s); with no interactive matplotlib backend (no
+display) it warns once, when the env is made, and then draws nothing. The recent track (5 min)
+is kept only when a render mode is set.
 """
 
 from __future__ import annotations
@@ -42,12 +49,15 @@ OBSERVATION_NAMES = (
 )  # fmt: skip
 
 
+RENDER_MODES = ("human", "rgb_array")
+
+
 def check_modes(action_mode: str, render_mode: str | None) -> None:
     """The env's and the vector env's shared argument checks."""
     if action_mode not in ("delta", "absolute"):
         raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
-    if render_mode is not None:
-        raise ValueError(f"render_mode: {render_mode!r} is not supported yet")
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode: {render_mode!r} is not None, 'human' or 'rgb_array'")
 
 
 def single_spaces(action_mode: str, region_from_edge) -> tuple[spaces.Box, spaces.Box]:
@@ -63,7 +73,7 @@ def single_spaces(action_mode: str, region_from_edge) -> tuple[spaces.Box, space
 class AOSoarEnv(gym.Env):
     """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 4}
 
     def __init__(
         self,
@@ -90,6 +100,21 @@ class AOSoarEnv(gym.Env):
             action_mode, self._core.region_from_edge
         )
         self._reset_done = False
+        self._config = config
+        self._view = None
+        self._track = None
+        self._termination = None
+        if render_mode is not None:
+            from .render import Track
+
+            self._track = Track()
+        self._window = False
+        if render_mode == "human":
+            from .render import window_available
+
+            self._window = window_available(stacklevel=4)  # warns if there is none
+            if self._window:
+                self._side_view()  # opens the window now
 
     @property
     def task_name(self) -> str:
@@ -99,11 +124,19 @@ class AOSoarEnv(gym.Env):
     def decision_period_s(self) -> float:
         return self._core.decision_period_s
 
+    @property
+    def max_step_m(self) -> float:
+        """The setpoint move (m) of a delta action of 1."""
+        return self._core.max_step_m
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
         obs, info = self._core.reset(int(episode_seed) % 2**64)
         self._reset_done = True
+        if self._track is not None:
+            self._track.clear()
+            self._record(info)
         return obs, info
 
     def step(self, action):
@@ -115,4 +148,53 @@ class AOSoarEnv(gym.Env):
         if not self._reset_done:
             raise ValueError("step() before reset(): call reset() first")
         a = np.clip(a, self.action_space.low, self.action_space.high)
-        return self._core.step(float(a[0]), float(a[1]), self.action_mode == "absolute")
+        out = self._core.step(float(a[0]), float(a[1]), self.action_mode == "absolute")
+        if self._track is not None:
+            if self._core.trace_every > 0:
+                ticks = self._core.trace()
+                self._track.add_ticks(ticks["time"], ticks["x"], ticks["z"])
+            self._record(out[4])
+        return out
+
+    def _record(self, info: dict) -> None:
+        """Track bookkeeping for rendering, after a reset or a step."""
+        x, _, z = info["position"]
+        self._track.add_decision(info["time"], x, z)
+        self._termination = info["termination"]
+        if self.render_mode == "human":
+            self.render()
+
+    def _side_view(self):
+        if self._view is None:
+            from .render import SideView
+
+            self._view = SideView(
+                interactive=self.render_mode == "human",
+                fps=self.metadata["render_fps"],
+                config=self._config,
+            )
+        return self._view
+
+    def render(self):
+        """The side view of the tunnel now (see :mod:`aosoar_env.render`): a (480, 720, 3)
+        ``uint8`` array in ``rgb_array`` mode; drawn in the window (and None) in ``human``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() without a render_mode: pass render_mode='rgb_array'")
+            return None
+        if not self._reset_done:
+            raise ValueError("render() before reset(): call reset() first")
+        if self.render_mode == "human" and not self._window:
+            return None
+        note = None if self._termination is None else f"ended: {self._termination}"
+        return self._side_view().draw(
+            self._core.sample(),
+            top_edge=self._core.top_edge(),
+            region=self._core.region(),
+            track=self._track,
+            note=note,
+        )
+
+    def close(self):
+        if self._view is not None:
+            self._view.close()
+            self._view = None

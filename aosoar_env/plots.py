@@ -1,4 +1,9 @@
-"""Figures of the plant: the excess-updraft map of a tunnel condition and the glide polar."""
+"""Figures, as PNG files: of the plant (the excess-updraft map of a tunnel condition, the glide
+polar) and of a flight log (the paper's time series, Fig. 6 and 8, and track maps, Fig. 9 and 10).
+
+Every function writes ``path`` and returns it. They draw on matplotlib figures of their own
+(no pyplot, no change of matplotlib's backend), so they work headless and beside a window.
+"""
 
 from __future__ import annotations
 
@@ -9,13 +14,14 @@ import numpy as np
 from . import physics
 
 
-def _pyplot():
-    import matplotlib
+def _figure(figsize, dpi=110, **subplots):
+    """A figure on an Agg canvas and its axes (``Figure.subplots(**subplots)``)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(**subplots)
 
 
 def excess_updraft_map(
@@ -29,7 +35,6 @@ def excess_updraft_map(
 ) -> str:
     """Write the side view of the excess updraft (m/s) over the ramp, with the ramp, the
     zero-throttle equilibria and the wind's direction, as a PNG. Returns the path."""
-    plt = _pyplot()
     x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     if extent is None:
         extent = (x_top - 1.5, min(0.0, x_top + 2.0), max(-0.2, z_top - 0.6), z_top + 1.8)
@@ -43,7 +48,7 @@ def excess_updraft_map(
     u, w = physics.wind(xg, zg, wind_speed=wind_speed, slope_deg=slope_deg, config=config)
     eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg, config=config)
 
-    fig, ax = plt.subplots(figsize=(9, 6), dpi=110)
+    fig, ax = _figure((9, 6))
     levels = np.linspace(-2.0, 2.0, 41)
     cs = ax.contourf(xg, zg, np.clip(excess, -2, 2), levels=levels, cmap="RdBu_r", extend="both")
     ax.contour(xg, zg, excess, levels=[-0.1, 0.1], colors="k", linewidths=0.6, linestyles=":")
@@ -79,16 +84,14 @@ def excess_updraft_map(
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return os.fspath(path)
 
 
 def glide_polar(path: str | os.PathLike, *, config=None) -> str:
     """Write the power-off glide polar (sink rate against airspeed) as a PNG."""
-    plt = _pyplot()
     v = np.linspace(7.0, 13.0, 241)
     sink = physics.sink_rate(v, config)
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
+    fig, ax = _figure((6, 4))
     ax.plot(v, sink, "b-")
     ax.invert_yaxis()
     ax.set_xlabel("airspeed (m/s)")
@@ -97,5 +100,175 @@ def glide_polar(path: str | os.PathLike, *, config=None) -> str:
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
+    return os.fspath(path)
+
+
+def _log_columns(log, episode: int | None) -> dict[str, np.ndarray]:
+    """The columns of ``log`` (a dict of columns, a ``FlightLog`` or a CSV/Parquet path), of one
+    episode (default: the first in the log)."""
+    from .flightlog import read_log
+
+    if isinstance(log, (str, os.PathLike)):
+        cols = read_log(log)
+    elif hasattr(log, "columns") and not isinstance(log, dict):
+        cols = log.columns
+    else:
+        cols = {k: np.asarray(v) for k, v in dict(log).items()}
+    missing = [k for k in ("time", "x", "z", "jet_speed", "slope_deg") if k not in cols]
+    if missing:
+        raise ValueError(f"log: no column {', '.join(missing)}")
+    if len(cols["time"]) == 0:
+        raise ValueError("log: no rows")
+    if "episode" in cols:
+        episodes = np.unique(cols["episode"])
+        chosen = episodes[0] if episode is None else episode
+        keep = cols["episode"] == chosen
+        if not keep.any():
+            raise ValueError(f"episode: {episode} is not in the log (it has {episodes.tolist()})")
+        cols = {k: np.asarray(v)[keep] for k, v in cols.items()}
+    elif episode is not None:
+        raise ValueError("episode: the log has no episode column")
+    return cols
+
+
+def _top_edges(slope_deg, config=None) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of the ramp's top edge (m) for each slope (deg, to 0.001 deg) of a column."""
+    values, inverse = np.unique(np.round(np.asarray(slope_deg, float), 3), return_inverse=True)
+    edges = np.array([physics.ramp_top_edge(s, config) for s in values]).reshape(-1, 2)
+    return edges[inverse, 0], edges[inverse, 1]
+
+
+_CONDITIONS = {"jet_speed": "jet speed (m/s)", "slope_deg": "ramp slope (deg)"}
+
+
+def time_series(
+    log,
+    path: str | os.PathLike,
+    *,
+    condition: str | None = None,
+    episode: int | None = None,
+    config=None,
+) -> str:
+    """Write the paper's time series (Fig. 6, 8) of a flight log as a PNG: stacked over time (s)
+    the condition (``"jet_speed"``, m/s, or ``"slope_deg"``; None: whichever varies, both if
+    both do), the position x and z relative to the ramp's top edge (m; x > 0 upstream of the
+    edge) with the setpoint, and the throttle (%; a per-decision log gives each decision's mean).
+
+    ``log``: a dict of columns, a :class:`~aosoar_env.flightlog.FlightLog` or a CSV/Parquet path;
+    ``episode``: which of its episodes (default: the first). Returns the path."""
+    c = _log_columns(log, episode)
+    if condition is None:
+        conditions = [k for k in _CONDITIONS if np.ptp(c[k]) > 1e-9] or ["jet_speed"]
+    elif condition in _CONDITIONS:
+        conditions = [condition]
+    else:
+        raise ValueError(f"condition: {condition!r} is not 'jet_speed', 'slope_deg' or None")
+    t = c["time"]
+    x_edge, z_edge = _top_edges(c["slope_deg"], config)
+    per_decision = "cost" in c
+    draw = "steps-pre" if per_decision else "default"  # a decision's mean ends at its time
+
+    n = len(conditions) + 3
+    fig, axes = _figure((8, 1.6 * n + 0.7), nrows=n, sharex=True, squeeze=False)
+    axes = axes[:, 0]
+    for ax, k in zip(axes, conditions, strict=False):
+        ax.plot(t, c[k], "k-", lw=1.2)
+        ax.set_ylabel(_CONDITIONS[k])
+    ax_x, ax_z, ax_t = axes[len(conditions) :]
+    for ax, name, edge in ((ax_x, "x", x_edge), (ax_z, "z", z_edge)):
+        ax.plot(t, c[name] - edge, "b-", lw=1, label="aircraft")
+        if f"setpoint_{name}" in c:
+            ax.plot(t, c[f"setpoint_{name}"] - edge, "r--", lw=0.8, label="setpoint")
+        ax.set_ylabel(f"{name} - {name}$_{{edge}}$ (m)")
+    ax_x.legend(loc="upper right", fontsize=8)
+    ax_t.plot(t, c["throttle_pct"], "k-", lw=1, drawstyle=draw)
+    if per_decision and "soared" in c and c["soared"].any():
+        ax_t.fill_between(
+            t,
+            0,
+            1,
+            where=c["soared"].astype(bool),
+            step="pre",
+            transform=ax_t.get_xaxis_transform(),
+            color="tab:green",
+            alpha=0.2,
+            lw=0,
+            label="soared",
+        )
+        ax_t.legend(loc="upper right", fontsize=8)
+    ax_t.set_ylabel("mean throttle (%)" if per_decision else "throttle (%)")
+    ax_t.set_ylim(bottom=min(0.0, float(np.nanmin(c["throttle_pct"]))))
+    ax_t.set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    episode_name = f", episode {int(c['episode'][0])}" if "episode" in c else ""
+    fig.suptitle(f"Flight{episode_name}: position relative to the ramp's top edge")
+    fig.tight_layout()
+    fig.savefig(path)
+    return os.fspath(path)
+
+
+def track_map(
+    log,
+    path: str | os.PathLike,
+    *,
+    time_range: tuple[float, float] | None = None,
+    episode: int | None = None,
+    resolution_m: float = 0.02,
+    config=None,
+) -> str:
+    """Write the track of a flight log over the excess-updraft contours (m/s) of the conditions
+    at the start of ``time_range`` (s, inclusive; default: the whole episode) as a PNG, side
+    view as in :func:`excess_updraft_map`, with the start and the end marked (paper Fig. 9, 10).
+
+    ``log`` and ``episode`` as for :func:`time_series`. Returns the path."""
+    from . import render
+
+    c = _log_columns(log, episode)
+    if time_range is not None:
+        t0, t1 = time_range
+        keep = (c["time"] >= t0) & (c["time"] <= t1)
+        if not keep.any():
+            raise ValueError(f"time_range: no rows between {t0} and {t1} s")
+        c = {k: v[keep] for k, v in c.items()}
+    t, x, z = c["time"], c["x"], c["z"]
+    wind_speed, slope_deg = float(c["jet_speed"][0]), float(c["slope_deg"][0])
+    x_top, z_top = physics.ramp_top_edge(slope_deg, config)
+    tunnel = render.tunnel(config)
+    extent = (
+        min(x.min(), x_top) - 0.4,
+        min(max(x.max(), x_top) + 0.4, 0.3),
+        max(min(z.min(), z_top) - 0.4, tunnel.floor_z),
+        min(max(z.max(), z_top) + 0.4, tunnel.nozzle_height_m + 0.2),
+    )
+    xg, zg, excess = render.excess_grid(wind_speed, slope_deg, extent, resolution_m, config)
+
+    fig, ax = _figure((8, 6))
+    levels = render.EXCESS_LEVELS
+    cs = ax.contourf(
+        xg, zg, np.clip(excess, levels[0], levels[-1]), levels=levels, cmap="RdBu_r", extend="both"
+    )
+    ax.contour(xg, zg, excess, levels=[0.0], colors="k", linewidths=0.6, linestyles=":")
+    fig.colorbar(cs, ax=ax, label="excess updraft = updraft - sink rate (m/s)", shrink=0.8)
+    ax.fill(*render.ramp_outline((x_top, z_top), tunnel.floor_z).T, color="saddlebrown")
+    ax.axvspan(0.0, extent[1] + 1, color="0.55")  # the nozzle block
+    if "setpoint_x" in c:
+        ax.plot(c["setpoint_x"], c["setpoint_z"], "x", color="0.35", ms=4, label="setpoints")
+    ax.plot(x, z, "k-", lw=0.8, label="track")
+    ax.plot(x[0], z[0], "o", color="lime", mec="k", ms=9, label=f"start, t = {t[0]:.0f} s")
+    ax.plot(x[-1], z[-1], "s", color="tab:red", mec="k", ms=7, label=f"end, t = {t[-1]:.0f} s")
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.invert_xaxis()  # the wind blows from left (nozzle side, +x) to right on the page
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, upstream; nozzle exit at 0)")
+    ax.set_ylabel("z (m, above the nozzle's lower lip)")
+    ax.set_title(
+        f"Track, t = {t[0]:.0f}-{t[-1]:.0f} s, over the excess updraft at"
+        f" {wind_speed:.2f} m/s, {slope_deg:.1f} deg",
+        fontsize=10,
+    )
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
     return os.fspath(path)
