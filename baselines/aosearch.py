@@ -1,0 +1,158 @@
+"""AOSearch: the paper's local search for a soaring position (Algorithm 1).
+
+After every decision the search reads the decision's cost ``C = k1*T + k2*|xdot| + k3*|zdot| +
+k4*|q|`` (the means the env puts in its observation, the same numbers the env's reward negates)
+and picks the next setpoint move:
+
+* ``C < threshold`` (43): stay;
+* otherwise a step of ``S`` m (0.3 / 0.2 / 0.1 / 0.05 m as ``C`` reaches 3 / 2 / 1.5 / 0 times the
+  threshold) in a direction: the same as before while the cost falls; back (the opposite one,
+  marking ``returned``) when it rose; a random one of forward (+x, into the wind), backward, up,
+  down right after a return. The very first direction is random too.
+
+It therefore searches again by itself when the cost rises above the threshold. Its random choices
+come from the seed it is given. It is a policy with stable-baselines3's ``predict`` signature, for
+the env's default ``action_mode="delta"``: the action is the step divided by the env's largest
+step (``max_step_m``, 0.3 m).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+import tomllib
+
+from aosoar_env.env import OBSERVATION_NAMES
+
+CONFIG = os.path.join(os.path.dirname(__file__), os.pardir, "configs", "aosearch.toml")
+
+# Forward (+x, into the wind), backward, up, down, as (dx, dz).
+DIRECTIONS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+_TERMS = [
+    OBSERVATION_NAMES.index(n)
+    for n in ("mean_throttle_pct", "mean_abs_xdot", "mean_abs_zdot", "mean_abs_pitch_rate")
+]
+
+
+@dataclass(frozen=True)
+class AOSearchConfig:
+    threshold: float = 43.0
+    gains: tuple[float, float, float, float] = (9.6, 1.6, 1.0, 10.0)
+    cost_over_threshold: tuple[float, ...] = (3.0, 2.0, 1.5, 0.0)
+    step_m: tuple[float, ...] = (0.3, 0.2, 0.1, 0.05)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike = CONFIG) -> AOSearchConfig:
+        with open(path, "rb") as f:
+            t = tomllib.load(f)
+        gains = tuple(
+            float(t[k]) for k in ("k1_per_pct", "k2_s_per_m", "k3_s_per_m", "k4_s_per_rad")
+        )
+        c = cls(float(t["threshold"]), gains, tuple(t["cost_over_threshold"]), tuple(t["step_m"]))
+        if not (c.threshold > 0 and len(c.cost_over_threshold) == len(c.step_m) > 0):
+            raise ValueError(f"{path}: threshold must be > 0 and the step table non-empty")
+        if list(c.cost_over_threshold) != sorted(c.cost_over_threshold, reverse=True):
+            raise ValueError(f"{path}: cost_over_threshold must be decreasing")
+        return c
+
+    def cost(self, obs: np.ndarray) -> float:
+        return float(np.dot(self.gains, np.asarray(obs, np.float64)[_TERMS]))
+
+    def step_size(self, cost: float) -> float:
+        for factor, step in zip(self.cost_over_threshold, self.step_m, strict=True):
+            if cost >= factor * self.threshold:
+                return step
+        return self.step_m[-1]
+
+
+class _Search:
+    """The search state of one env."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.previous_cost = np.inf
+        self.direction = DIRECTIONS[rng.integers(4)]
+        self.returned = False
+        self.first = True
+
+    def decide(self, cost: float, config: AOSearchConfig) -> np.ndarray:
+        """The setpoint move (dx, dz) in metres after a decision of cost ``cost``."""
+        if self.first:
+            # Right after reset the observation holds no decision yet: measure first.
+            self.first = False
+            return np.zeros(2)
+        if cost < config.threshold:
+            move = np.zeros(2)
+        else:
+            if cost < self.previous_cost:
+                if self.returned:
+                    self.direction = DIRECTIONS[self.rng.integers(4)]
+                    self.returned = False
+            else:
+                self.direction = -self.direction
+                self.returned = True
+            move = self.direction * config.step_size(cost)
+        self.previous_cost = cost
+        return move
+
+
+class AOSearch:
+    """Algorithm 1 of the paper as a policy: ``predict(obs) -> (action, None)``.
+
+    ``obs`` is one observation (21,) or a batch (n, 21); each env of a batch has its own search
+    state, restarted where ``episode_start`` is true (and for all envs at the first call).
+    ``seed`` fixes the random directions; env i of a batch uses the stream ``(seed, i)``.
+    """
+
+    def __init__(
+        self,
+        seed: int = 0,
+        *,
+        max_step_m: float = 0.3,
+        config: AOSearchConfig | None = None,
+    ):
+        if not max_step_m > 0:
+            raise ValueError(f"max_step_m: {max_step_m} must be > 0")
+        self.config = config or AOSearchConfig.load()
+        if max(self.config.step_m) > max_step_m + 1e-12:
+            raise ValueError(
+                f"AOSearch's largest step {max(self.config.step_m)} m exceeds the env's"
+                f" max_step_m {max_step_m} m"
+            )
+        self.seed = int(seed)
+        self.max_step_m = float(max_step_m)
+        self._searches: list[_Search] = []
+        self._episodes: list[int] = []
+
+    def _restart(self, i: int) -> None:
+        rng = np.random.default_rng([self.seed, i, self._episodes[i]])
+        self._episodes[i] += 1
+        self._searches[i] = _Search(rng)
+
+    def reset(self) -> None:
+        """Forget every env's search (the next ``predict`` starts afresh)."""
+        self._searches, self._episodes = [], []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        batch = obs.reshape(1, -1) if single else obs
+        n = batch.shape[0]
+        if batch.shape[1] != len(OBSERVATION_NAMES):
+            raise ValueError(f"observation: expected {len(OBSERVATION_NAMES)} values per env")
+        if len(self._searches) != n:
+            self._searches, self._episodes = [None] * n, [0] * n
+            for i in range(n):
+                self._restart(i)
+        elif episode_start is not None:
+            for i in np.flatnonzero(np.asarray(episode_start, bool).reshape(-1)):
+                self._restart(int(i))
+        actions = np.stack(
+            [
+                s.decide(self.config.cost(o), self.config) / self.max_step_m
+                for s, o in zip(self._searches, batch, strict=True)
+            ]
+        ).astype(np.float32)
+        return (actions[0] if single else actions), None

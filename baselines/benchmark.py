@@ -1,0 +1,438 @@
+"""The benchmark: policies against tasks over seeds, the same metrics for every policy.
+
+    python -m baselines.benchmark                                   # everything, seeds 0-9
+    python -m baselines.benchmark --policy aosearch --task wind_sweep --seeds 0-2 --out out/bench
+
+Each episode is one single ``AOSoar-v0`` env (``--jobs`` processes run episodes in parallel) flown
+by a policy from :func:`baselines.policies.make_policy`, seeded with the episode's seed. Per
+episode (one row of ``results.csv``):
+
+* ``mean_throttle_pct``: over the flight; ``soaring_throttle_pct``: over the soaring part, from the
+  first zero-throttle soaring to the end;
+* ``time_to_soaring_s``: from the search start (the episode's start, at the standby position) to
+  the first zero-throttle soaring: mean throttle below 1 % for at least 10 s;
+* ``soaring_fraction``: the share of time in decisions with mean throttle below 1 %;
+* ``soaring_onsets``: how many times it started soaring again after not soaring;
+* ``mean_cost``: the AOSearch cost averaged over the decisions; ``crashed`` and ``termination``;
+* ``mean_equilibrium_distance_m`` / ``final_equilibrium_distance_m``: the distance from the aircraft
+  to the nearest stable zero-throttle equilibrium of the current conditions
+  (``aosoar_env.physics.soaring_equilibria``), mean over the flight and at its end.
+
+Writes ``results.csv``, ``summary.md`` (mean and spread over seeds) and, for one seed per policy
+and task (``--figure-seed``), the paper-style figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import functools
+import multiprocessing as mp
+import os
+import time
+
+import numpy as np
+
+POLICIES = ("aosearch", "ppo", "sac", "random", "hold")
+TASKS = ("default", "wind_sweep", "slope_sweep")
+SOARED_PCT = 1.0  # issue #5: zero-throttle soaring is mean throttle < 1 % ...
+SOARED_FOR_S = 10.0  # ... for at least 10 s
+FIELDS = (
+    "policy", "task", "seed", "duration_s", "mean_throttle_pct", "soaring_throttle_pct",
+    "time_to_soaring_s", "soaring_fraction", "soaring_onsets", "mean_cost", "crashed",
+    "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
+    "jet_speed_start", "slope_deg_start",
+)  # fmt: skip
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"0-9"``, ``"3"``, ``"100,101,105-107"`` -> a list of seeds."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if "-" in part[1:]:
+            a, b = part.split("-", 1)
+            if int(b) < int(a):
+                raise ValueError(f"seeds: empty range {part!r}")
+            seeds += range(int(a), int(b) + 1)
+        elif part:
+            seeds.append(int(part))
+    if not seeds:
+        raise ValueError(f"seeds: {text!r} names no seed")
+    return seeds
+
+
+@functools.lru_cache(maxsize=256)
+def _equilibria(jet_speed: float, slope_deg: float) -> np.ndarray:
+    from aosoar_env import physics
+
+    eq = physics.soaring_equilibria(wind_speed=jet_speed, slope_deg=slope_deg)
+    stable = eq.stable.astype(bool)
+    return np.column_stack([eq.x[stable], eq.z[stable]])
+
+
+def equilibrium_distance(x: float, z: float, jet_speed: float, slope_deg: float) -> float:
+    """Distance (m) from (x, z) to the nearest stable zero-throttle equilibrium, the conditions
+    rounded to 0.05 m/s and 0.05 deg (the band moves by less than a centimetre in between)."""
+    points = _equilibria(round(jet_speed * 20) / 20, round(slope_deg * 20) / 20)
+    if len(points) == 0:
+        return float("nan")
+    return float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - z)))
+
+
+def fly_episode(policy: str, task: str, seed: int, policy_cache: dict | None = None) -> dict:
+    """Fly one episode; returns the per-decision log (numpy columns) and its termination."""
+    import gymnasium as gym
+
+    import aosoar_env  # noqa: F401
+    from baselines.policies import make_policy
+
+    env = gym.make("AOSoar-v0", task=task).unwrapped
+    obs, info = env.reset(seed=seed)
+    if policy in ("ppo", "sac") and policy_cache is not None:
+        agent = policy_cache.setdefault(policy, make_policy(policy, env, seed=seed))
+    else:
+        agent = make_policy(policy, env, seed=seed)
+    rows = []
+    first = True
+    termination = None
+    while True:
+        action, _ = agent.predict(obs, episode_start=np.array([first]), deterministic=True)
+        first = False
+        obs, reward, terminated, truncated, info = env.step(action)
+        x, _, z = info["position"]
+        rows.append(
+            (
+                info["time"], x, z, info["setpoint"][0], info["setpoint"][2], info["cost"],
+                info["throttle_pct"], info["abs_xdot"], info["abs_zdot"], info["abs_pitch_rate"],
+                info["airspeed"], info["jet_speed"], info["slope_deg"], float(info["soared"]),
+                reward,
+            )
+        )  # fmt: skip
+        if terminated or truncated:
+            termination = info["termination"]
+            break
+    env.close()
+    names = (
+        "time", "x", "z", "setpoint_x", "setpoint_z", "cost", "throttle_pct", "abs_xdot",
+        "abs_zdot", "abs_pitch_rate", "airspeed", "jet_speed", "slope_deg", "soared", "reward",
+    )  # fmt: skip
+    data = np.array(rows, dtype=np.float64)
+    log = {n: data[:, k] for k, n in enumerate(names)}
+    return {"log": log, "termination": termination, "crashed": termination is not None}
+
+
+def episode_metrics(log: dict, termination: str | None) -> dict:
+    """The benchmark's per-episode metrics from a per-decision log (see the module's doc)."""
+    t = log["time"]
+    dt = np.diff(np.concatenate([[0.0], t]))
+    throttle = log["throttle_pct"]
+    soaring = throttle < SOARED_PCT
+    # Starts of the first stretch of soaring decisions lasting at least SOARED_FOR_S.
+    start_soar = None
+    run_start, run_len = None, 0.0
+    for k in range(len(t)):
+        if soaring[k]:
+            if run_start is None:
+                run_start, run_len = k, 0.0
+            run_len += dt[k]
+            if run_len >= SOARED_FOR_S - 1e-9:
+                start_soar = run_start
+                break
+        else:
+            run_start = None
+    onsets = int(np.sum(soaring[1:] & ~soaring[:-1]) + (1 if soaring[:1].any() else 0))
+    dist = np.array(
+        [
+            equilibrium_distance(x, z, v, s)
+            for x, z, v, s in zip(
+                log["x"], log["z"], log["jet_speed"], log["slope_deg"], strict=True
+            )
+        ]
+    )
+    duration = float(t[-1]) if len(t) else 0.0
+    weights = dt / dt.sum() if dt.sum() > 0 else dt
+    m = {
+        "duration_s": duration,
+        "mean_throttle_pct": float(np.sum(weights * throttle)),
+        "soaring_throttle_pct": float("nan"),
+        "time_to_soaring_s": float("nan"),
+        "soaring_fraction": float(np.sum(weights * soaring)),
+        "soaring_onsets": onsets,
+        "mean_cost": float(np.sum(weights * log["cost"])),
+        "crashed": int(termination is not None),
+        "termination": termination or "",
+        "mean_equilibrium_distance_m": float(np.nanmean(dist)) if len(dist) else float("nan"),
+        "final_equilibrium_distance_m": float(dist[-1]) if len(dist) else float("nan"),
+        "jet_speed_start": float(log["jet_speed"][0]) if len(t) else float("nan"),
+        "slope_deg_start": float(log["slope_deg"][0]) if len(t) else float("nan"),
+    }
+    if start_soar is not None:
+        # The stretch begins where the decision before it ended.
+        m["time_to_soaring_s"] = float(t[start_soar] - dt[start_soar])
+        part = slice(start_soar, None)
+        m["soaring_throttle_pct"] = float(np.sum(dt[part] * throttle[part]) / np.sum(dt[part]))
+    return m
+
+
+_WORKER_CACHE: dict = {}
+
+
+def _run(job: tuple[str, str, int]) -> dict:
+    policy, task, seed = job
+    ep = fly_episode(policy, task, seed, _WORKER_CACHE)
+    row = {"policy": policy, "task": task, "seed": seed}
+    row.update(episode_metrics(ep["log"], ep["termination"]))
+    return {"row": row, "log": ep["log"]}
+
+
+def _init_worker() -> None:
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+
+
+def summarize(rows: list[dict]) -> str:
+    """A markdown table: per policy and task, mean and standard deviation over the seeds."""
+
+    def ms(values, fmt="{:.2f}"):
+        v = np.array([x for x in values if np.isfinite(x)], dtype=float)
+        if len(v) == 0:
+            return "-"
+        if len(v) == 1:
+            return fmt.format(v[0])
+        return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
+
+    lines = [
+        "| policy | task | seeds | mean throttle % | throttle % while soaring | time to soaring s"
+        " (soared/seeds) | soaring fraction | mean cost | crashes | distance to equilibrium m |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    keys = sorted(
+        {(r["policy"], r["task"]) for r in rows},
+        key=lambda k: (
+            TASKS.index(k[1]) if k[1] in TASKS else 99,
+            POLICIES.index(k[0]) if k[0] in POLICIES else 99,
+        ),
+    )
+    for policy, task in keys:
+        rs = [r for r in rows if r["policy"] == policy and r["task"] == task]
+        soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
+
+        def col(key, fmt="{:.2f}", rs=rs):
+            return ms([r[key] for r in rs], fmt)
+
+        cells = [
+            policy,
+            task,
+            str(len(rs)),
+            col("mean_throttle_pct"),
+            col("soaring_throttle_pct"),
+            f"{col('time_to_soaring_s', '{:.0f}')} ({len(soared)}/{len(rs)})",
+            col("soaring_fraction"),
+            col("mean_cost", "{:.1f}"),
+            str(sum(r["crashed"] for r in rs)),
+            col("mean_equilibrium_distance_m"),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_figures(log: dict, out: str, stem: str) -> list[str]:
+    """The paper-style figures of one episode (time series; track over the excess-updraft map)."""
+    from aosoar_env import plots
+
+    return [
+        plots.time_series(log, os.path.join(out, f"{stem}_time_series.png")),
+        plots.track_map(log, os.path.join(out, f"{stem}_track.png")),
+    ]
+
+
+def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
+    """Issue #5's targets, evaluated on the rows: (what, measured, met). None: not run."""
+    out = []
+
+    def of(policy, task):
+        return [r for r in rows if r["policy"] == policy and r["task"] == task]
+
+    for task in ("wind_sweep", "slope_sweep"):
+        rs = of("aosearch", task)
+        if not rs:
+            out.append((f"AOSearch on {task}", "not run", None))
+            continue
+        soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
+        out.append(
+            (f"AOSearch reaches zero-throttle soaring on {task}", f"{len(soared)}/{len(rs)} seeds",
+             len(soared) == len(rs))
+        )  # fmt: skip
+        thr = [r["soaring_throttle_pct"] for r in soared]
+        out.append(
+            (f"{task}: mean throttle while soaring <= 1 % (paper 0.25 %)",
+             f"{np.mean(thr):.2f} % (seeds that soared)" if thr else "-",
+             bool(thr) and float(np.max(thr)) <= 1.0)
+        )  # fmt: skip
+        tts = [r["time_to_soaring_s"] for r in soared]
+        out.append(
+            (f"{task}: time to soaring <= 400 s (paper {185 if task == 'wind_sweep' else 132} s)",
+             f"median {np.median(tts):.0f} s, max {np.max(tts):.0f} s" if tts else "-",
+             bool(tts) and len(tts) == len(rs) and float(np.max(tts)) <= 400.0)
+        )  # fmt: skip
+        again = sum(r["soaring_onsets"] >= 2 for r in rs)
+        out.append(
+            (f"{task}: searches again and soars again after the conditions change",
+             f"{again}/{len(rs)} seeds", again == len(rs))
+        )  # fmt: skip
+        crashes = sum(r["crashed"] for r in rs)
+        out.append((f"{task}: no crashes", f"{crashes} crashes in {len(rs)} seeds", crashes == 0))
+    base = of("aosearch", "default")
+    for agent in ("ppo", "sac"):
+        rs = of(agent, "default")
+        if not (rs and base):
+            continue
+        a_cost, b_cost = (
+            np.mean([r["mean_cost"] for r in rs]),
+            np.mean([r["mean_cost"] for r in base]),
+        )
+
+        def tts(rows_):
+            v = [r["time_to_soaring_s"] for r in rows_]
+            return np.nanmedian(v) if np.isfinite(v).any() else np.inf
+
+        out.append(
+            (f"{agent} beats AOSearch on default (lower mean cost, earlier soaring)",
+             f"cost {a_cost:.1f} vs {b_cost:.1f}; median time to soaring {tts(rs):.0f} vs "
+             f"{tts(base):.0f} s", bool(a_cost < b_cost and tts(rs) < tts(base)))
+        )  # fmt: skip
+    return out
+
+
+def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
+    """docs/benchmark.md: the command, the table, the targets, the figures (copied beside it)."""
+    import datetime
+    import shutil
+
+    img = os.path.join(os.path.dirname(path), "img", "benchmark")
+    os.makedirs(img, exist_ok=True)
+    figures = sorted(f for f in os.listdir(out) if f.endswith(".png"))
+    for f in figures:
+        shutil.copy(os.path.join(out, f), os.path.join(img, f))
+    lines = [
+        "# Benchmark: AOSearch against learned agents",
+        "",
+        "Generated by the benchmark itself (`baselines/benchmark.py`, `--doc`): do not edit.",
+        f"Command: `{command}` ({datetime.date.today().isoformat()}). Metrics are defined in the",
+        "module's docstring; each row is the mean ± standard deviation over the seeds.",
+        "",
+        summarize(rows),
+        "## The issue's targets, evaluated on these rows",
+        "",
+        "| target | measured | met |",
+        "| --- | --- | --- |",
+    ]
+    for what, measured, met in checks(rows):
+        lines.append(
+            f"| {what} | {measured} | {'-' if met is None else ('yes' if met else 'no')} |"
+        )
+    lines += ["", f"## Figures (seed {figure_seed})", ""]
+    for f in figures:
+        lines += [f"![{f}](img/benchmark/{f})", ""]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines))
+    return path
+
+
+def run(
+    policies=POLICIES,
+    tasks=TASKS,
+    seeds=range(1000, 1010),
+    out: str = "out/benchmark",
+    jobs: int = 2,
+    figure_seed: int | None = None,
+    progress: bool = True,
+) -> list[dict]:
+    """Run every (policy, task, seed); write results.csv, summary.md and figures into ``out``."""
+    from tqdm import tqdm
+
+    for p in policies:
+        if p not in POLICIES and not p.endswith(".zip"):
+            raise ValueError(f"policy: {p!r} is not one of {', '.join(POLICIES)} or a .zip")
+    seeds = list(seeds)
+    figure_seed = seeds[0] if figure_seed is None else figure_seed
+    os.makedirs(out, exist_ok=True)
+    jobs_list = [(p, t, s) for t in tasks for p in policies for s in seeds]
+    rows, logs = [], {}
+    t0 = time.perf_counter()
+    bar = tqdm(total=len(jobs_list), desc="episodes", unit="ep", disable=not progress)
+    if jobs > 1:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(jobs, initializer=_init_worker) as pool:
+            for res in pool.imap_unordered(_run, jobs_list):
+                rows.append(res["row"])
+                r = res["row"]
+                if r["seed"] == figure_seed:
+                    logs[(r["policy"], r["task"])] = res["log"]
+                bar.update()
+    else:
+        _init_worker()
+        for job in jobs_list:
+            res = _run(job)
+            rows.append(res["row"])
+            if job[2] == figure_seed:
+                logs[(job[0], job[1])] = res["log"]
+            bar.update()
+    bar.close()
+    rows.sort(key=lambda r: (r["task"], r["policy"], r["seed"]))
+    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write(summarize(rows))
+    for (policy, task), log in sorted(logs.items()):
+        write_figures(log, out, f"{policy}_{task}_seed{figure_seed}")
+    if progress:
+        print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s -> {out}")
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.benchmark",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--policy", nargs="+", default=list(POLICIES), help="policies to run")
+    parser.add_argument("--task", nargs="+", default=list(TASKS), help="tasks to run")
+    parser.add_argument(
+        "--seeds", default="1000-1009", help="e.g. 1000-1009 (held out from training) or 1,2,5-7"
+    )
+    parser.add_argument("--out", default="out/benchmark", help="folder for results.csv etc.")
+    parser.add_argument("--jobs", type=int, default=2, help="episodes in parallel (processes)")
+    parser.add_argument("--figure-seed", type=int, default=None, help="default: the first seed")
+    parser.add_argument("--doc", default=None, help="also write this markdown report")
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    seeds = parse_seeds(args.seeds)
+    rows = run(
+        args.policy, args.task, seeds, args.out, args.jobs, args.figure_seed, not args.no_progress
+    )
+    print(summarize(rows))
+    for what, measured, met in checks(rows):
+        print(f"{'-' if met is None else ('met' if met else 'NOT met'):8} {what}: {measured}")
+    if args.doc:
+        import shlex
+        import sys
+
+        given = sys.argv[1:] if argv is None else argv
+        command = "python -m baselines.benchmark " + shlex.join(given)
+        fig_seed = seeds[0] if args.figure_seed is None else args.figure_seed
+        print("wrote", write_doc(rows, args.doc, args.out, command, fig_seed))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,114 @@
+"""Every policy the harness runs, behind one factory: ``make_policy(spec, env, seed=...)``.
+
+``spec`` is one of
+
+* ``"hold"``: hold the start (the standby position): action 0 (delta mode);
+* ``"random"``: uniform random actions from the env's action space, seeded;
+* ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`);
+* ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``;
+* a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``.
+
+Each returns an object with stable-baselines3's ``predict(obs, state=None, episode_start=None,
+deterministic=True) -> (action, state)``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .aosearch import AOSearch
+
+TRAINED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
+NAMES = ("hold", "random", "aosearch", "ppo", "sac")
+
+
+class Hold:
+    """Keep the setpoint where it is (the task's start): zero setpoint moves."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        shape = (2,) if obs.ndim == 1 else (obs.shape[0], 2)
+        return np.zeros(shape, np.float32), None
+
+
+class RandomActions:
+    """Uniform random actions in the env's action space, from ``seed``."""
+
+    def __init__(self, action_space, seed: int = 0):
+        self.space = action_space
+        self.rng = np.random.default_rng(seed)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        shape = self.space.shape if obs.ndim == 1 else (obs.shape[0], *self.space.shape)
+        a = self.rng.uniform(self.space.low, self.space.high, size=shape)
+        return a.astype(np.float32), None
+
+
+class Trained:
+    """A stable-baselines3 model, with the observation normalisation it was trained with
+    (``<model>_vecnormalize.pkl`` beside the ``.zip``, written by :mod:`baselines.train`)."""
+
+    def __init__(self, model, normalizer=None):
+        self.model = model
+        self.normalizer = normalizer
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        return self.model.predict(obs, state, episode_start, deterministic)
+
+
+def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
+    """A stable-baselines3 PPO or SAC model from ``path`` (the algorithm from ``algo`` or, if not
+    given, from the file name)."""
+    import pickle
+
+    from stable_baselines3 import PPO, SAC
+
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ValueError(f"policy: no such file {path!r} (train one: python -m baselines.train)")
+    name = (algo or os.path.basename(path)).lower()
+    if "sac" in name:
+        model = SAC.load(path, device="cpu")
+    elif "ppo" in name:
+        model = PPO.load(path, device="cpu")
+    else:
+        raise ValueError(
+            f"policy: cannot tell PPO from SAC for {path!r}; write ppo:PATH or sac:PATH"
+        )
+    stats = path[: -len(".zip")] + "_vecnormalize.pkl" if path.endswith(".zip") else None
+    normalizer = None
+    if stats and os.path.isfile(stats):
+        with open(stats, "rb") as f:
+            normalizer = pickle.load(f)
+        normalizer.training = False
+    return Trained(model, normalizer)
+
+
+def make_policy(spec: str, env=None, *, seed: int = 0):
+    """The policy named by ``spec`` (see the module's doc) for ``env`` (a single env or a vector
+    env of AOSoar-v0, delta actions unless the policy is a trained absolute-action model)."""
+    spec = os.fspath(spec)
+    if spec == "hold":
+        return Hold()
+    if spec == "random":
+        if env is None:
+            raise ValueError("policy 'random' needs the env (for its action space)")
+        space = getattr(env, "single_action_space", env.action_space)
+        return RandomActions(space, seed)
+    if spec == "aosearch":
+        max_step = 0.3 if env is None else float(env.unwrapped.max_step_m)
+        return AOSearch(seed, max_step_m=max_step)
+    if spec in ("ppo", "sac"):
+        return load_sb3(os.path.join(TRAINED, f"{spec}_default.zip"), spec)
+    for algo in ("ppo", "sac"):
+        if spec.startswith(algo + ":"):
+            return load_sb3(spec[len(algo) + 1 :], algo)
+    if spec.endswith(".zip"):
+        return load_sb3(spec)
+    raise ValueError(f"policy: {spec!r} is not one of {', '.join(NAMES)} or a .zip file")

@@ -1,0 +1,140 @@
+"""Train a stable-baselines3 agent (PPO or SAC) on AOSoar-v0 over the native vector env.
+
+    python -m baselines.train --algo ppo --seed 0     # hyper-parameters: configs/train_ppo.toml
+    python -m baselines.train --algo sac --timesteps 20000   # a shorter run
+
+Writes into ``--out`` (default ``baselines/trained``): ``<algo>_<task>.zip`` (the model),
+``<algo>_<task>_vecnormalize.pkl`` (observation statistics, when the config normalises),
+``<algo>_<task>.json`` (the command, seed, decisions and wall time that produced it), checkpoints
+under ``checkpoints/`` and TensorBoard logs under ``tensorboard/`` (``tensorboard --logdir``).
+A progress bar shows the decisions done.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+import time
+
+import tomllib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CONFIGS = os.path.join(HERE, os.pardir, "configs")
+
+
+def load_config(algo: str, path: str | None = None) -> dict:
+    path = path or os.path.join(CONFIGS, f"train_{algo}.toml")
+    with open(path, "rb") as f:
+        cfg = tomllib.load(f)
+    for key in ("task", "num_envs", "total_timesteps", "hyperparameters"):
+        if key not in cfg:
+            raise ValueError(f"{path}: missing key {key!r}")
+    if int(cfg["num_envs"]) < 1 or int(cfg["total_timesteps"]) < 1:
+        raise ValueError(f"{path}: num_envs and total_timesteps must be >= 1")
+    return cfg
+
+
+def train(
+    algo: str,
+    *,
+    seed: int = 0,
+    timesteps: int | None = None,
+    out: str = os.path.join(HERE, "trained"),
+    config: str | None = None,
+    progress: bool = True,
+) -> dict:
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CheckpointCallback
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from aosoar_env.sb3 import AOSoarSB3VecEnv
+
+    if algo not in ("ppo", "sac"):
+        raise ValueError(f"algo: {algo!r} is not 'ppo' or 'sac'")
+    cfg = load_config(algo, config)
+    hp = dict(cfg["hyperparameters"])
+    net_arch = hp.pop("net_arch", [64, 64])
+    total = int(timesteps or cfg["total_timesteps"])
+    task = cfg["task"]
+    # The Rust batch uses both cores while the learner waits; one torch thread avoids contention.
+    torch.set_num_threads(1)
+    os.makedirs(out, exist_ok=True)
+    venv = VecMonitor(AOSoarSB3VecEnv(int(cfg["num_envs"]), task))
+    if cfg.get("normalize", False):
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=hp.get("gamma", 0.99))
+    venv.seed(seed)
+    cls = PPO if algo == "ppo" else SAC
+    model = cls(
+        "MlpPolicy",
+        venv,
+        seed=seed,
+        device="cpu",
+        verbose=0,
+        tensorboard_log=os.path.join(out, "tensorboard"),
+        policy_kwargs={"net_arch": list(net_arch)},
+        **hp,
+    )
+    name = f"{algo}_{task}"
+    checkpoints = CheckpointCallback(
+        save_freq=max(1, 50_000 // int(cfg["num_envs"])),
+        save_path=os.path.join(out, "checkpoints"),
+        name_prefix=name,
+        save_vecnormalize=True,
+    )
+    t0 = time.perf_counter()
+    model.learn(
+        total_timesteps=total, callback=checkpoints, progress_bar=progress, tb_log_name=name
+    )
+    wall = time.perf_counter() - t0
+    model_path = os.path.join(out, f"{name}.zip")
+    model.save(model_path)
+    record = {
+        "algo": algo,
+        "task": task,
+        "seed": seed,
+        "decisions": total,
+        "wall_time_s": round(wall, 1),
+        "command": "python -m baselines.train " + shlex.join(sys.argv[1:]),
+        "config": cfg,
+        "model": os.path.basename(model_path),
+    }
+    if isinstance(venv, VecNormalize):
+        stats = os.path.join(out, f"{name}_vecnormalize.pkl")
+        venv.save(stats)
+        record["vecnormalize"] = os.path.basename(stats)
+    with open(os.path.join(out, f"{name}.json"), "w") as f:
+        json.dump(record, f, indent=2)
+    return record
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.train",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--algo", choices=("ppo", "sac"), required=True)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--timesteps", type=int, default=None, help="decisions (default: config)")
+    parser.add_argument("--config", default=None, help="TOML (default: configs/train_<algo>.toml)")
+    parser.add_argument("--out", default=os.path.join(HERE, "trained"))
+    parser.add_argument("--no-progress", action="store_true")
+    args = parser.parse_args(argv)
+    record = train(
+        args.algo,
+        seed=args.seed,
+        timesteps=args.timesteps,
+        out=args.out,
+        config=args.config,
+        progress=not args.no_progress,
+    )
+    print(json.dumps({k: v for k, v in record.items() if k != "config"}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

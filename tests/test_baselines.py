@@ -1,0 +1,123 @@
+"""Issue #5: AOSearch exactly as the paper's Algorithm 1, the policy factory, and the benchmark's
+metrics and files."""
+
+import numpy as np
+import pytest
+
+from aosoar_env.env import OBSERVATION_NAMES
+from baselines import benchmark
+from baselines.aosearch import DIRECTIONS, AOSearch, AOSearchConfig
+from baselines.policies import make_policy
+
+CFG = AOSearchConfig.load()
+THROTTLE = OBSERVATION_NAMES.index("mean_throttle_pct")
+
+
+def obs_with_cost(cost: float) -> np.ndarray:
+    """An observation whose last decision cost `cost` (all of it from the throttle term)."""
+    o = np.zeros(len(OBSERVATION_NAMES), np.float32)
+    o[THROTTLE] = cost / CFG.gains[0]
+    return o
+
+
+def moves(search: AOSearch, costs) -> list[np.ndarray]:
+    """The setpoint moves (m) AOSearch makes after decisions of these costs (after the first,
+    measuring, step of an episode)."""
+    out = [search.predict(obs_with_cost(0.0), episode_start=np.array([True]))[0]]
+    assert np.all(out[0] == 0.0)
+    out = [search.predict(obs_with_cost(c))[0] * search.max_step_m for c in costs]
+    return [np.round(m.astype(np.float64), 6) for m in out]
+
+
+def test_config_is_the_papers():
+    assert CFG.threshold == 43.0 and CFG.gains == (9.6, 1.6, 1.0, 10.0)
+    assert [CFG.step_size(c) for c in (200, 129, 128.9, 86, 64.5, 64.4, 43)] == [
+        0.3, 0.3, 0.2, 0.2, 0.1, 0.05, 0.05,
+    ]  # fmt: skip
+
+
+def test_keeps_direction_while_the_cost_falls_then_steps_back_and_picks_a_random_one():
+    s = AOSearch(seed=3)
+    m = moves(s, [200.0, 150.0, 100.0, 120.0, 90.0])
+    d0 = m[0] / 0.3
+    assert any(np.array_equal(d0, d) for d in DIRECTIONS)
+    # Falling cost: same direction, step by the cost (0.3 m >= 3 thr, 0.2 m >= 2 thr).
+    np.testing.assert_allclose(m[1], 0.3 * d0)
+    np.testing.assert_allclose(m[2], 0.2 * d0)
+    # Rising cost (120 > 100): step back, the opposite direction, 0.2 m (>= 2 thr) ...
+    np.testing.assert_allclose(m[3], -0.2 * d0)
+    # ... and, the cost falling after the return, a random direction, 0.2 m.
+    assert any(np.allclose(m[4], 0.2 * d) for d in DIRECTIONS)
+
+
+def test_stays_below_the_threshold_and_searches_again_above_it():
+    s = AOSearch(seed=0)
+    m = moves(s, [150.0, 42.9, 40.0, 30.0, 60.0])
+    assert all(np.all(x == 0.0) for x in m[1:4])
+    # 60 after 30: worse, so back (the opposite of the last direction), 0.05 m (< 1.5 thr).
+    np.testing.assert_allclose(m[4], -0.05 * (m[0] / 0.3))
+
+
+def test_random_choices_come_from_the_seed_and_each_env_of_a_batch_has_its_own_search():
+    costs = [200.0, 250.0, 150.0, 120.0, 130.0, 100.0]
+    assert all(
+        np.array_equal(a, b)
+        for a, b in zip(moves(AOSearch(7), costs), moves(AOSearch(7), costs), strict=True)
+    )
+    runs = {tuple(np.concatenate(moves(AOSearch(seed), costs))) for seed in range(20)}
+    assert len(runs) > 1
+    s = AOSearch(5)
+    batch = np.stack([obs_with_cost(0.0), obs_with_cost(0.0)])
+    a, _ = s.predict(batch, episode_start=np.array([True, True]))
+    assert a.shape == (2, 2) and np.all(a == 0.0)
+    a, _ = s.predict(np.stack([obs_with_cost(200.0), obs_with_cost(10.0)]))
+    assert np.abs(a[0]).max() == pytest.approx(1.0) and np.all(a[1] == 0.0)
+
+
+def test_aosearch_rejects_a_step_larger_than_the_envs():
+    with pytest.raises(ValueError, match="max_step_m"):
+        AOSearch(0, max_step_m=0.2)
+
+
+def test_make_policy_names_and_errors():
+    import gymnasium as gym
+
+    import aosoar_env  # noqa: F401
+
+    env = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)
+    obs, _ = env.reset(seed=0)
+    for name in ("hold", "random", "aosearch"):
+        a, _ = make_policy(name, env, seed=1).predict(obs)
+        assert env.action_space.contains(a)
+    with pytest.raises(ValueError, match="aosearch"):
+        make_policy("annealing", env)
+    with pytest.raises(ValueError, match="no such file"):
+        make_policy("/nonexistent/ppo.zip", env)
+
+
+def test_metrics_of_a_synthetic_log():
+    # 5 s decisions: 20 % for 30 s, then 0.5 % (soaring) from 30 s on, one 2 % decision at 60 s.
+    t = np.arange(5.0, 101.0, 5.0)
+    thr = np.where(t <= 30, 20.0, 0.5)
+    thr[t == 60] = 2.0
+    log = {
+        "time": t, "throttle_pct": thr, "cost": 9.6 * thr,
+        "x": np.full_like(t, -1.8), "z": np.full_like(t, 1.45),
+        "jet_speed": np.full_like(t, 8.5), "slope_deg": np.full_like(t, 23.2),
+    }  # fmt: skip
+    m = benchmark.episode_metrics(log, None)
+    assert m["time_to_soaring_s"] == 30.0
+    assert m["soaring_fraction"] == pytest.approx(13 / 20)
+    assert m["soaring_onsets"] == 2
+    assert m["soaring_throttle_pct"] == pytest.approx((13 * 0.5 + 2.0) / 14)
+    assert m["mean_throttle_pct"] == pytest.approx(thr.mean())
+    assert m["crashed"] == 0 and np.isfinite(m["mean_equilibrium_distance_m"])
+    # One 5 s soaring decision is not 10 s of soaring.
+    log["throttle_pct"] = np.where(t == 50, 0.0, 20.0)
+    assert np.isnan(benchmark.episode_metrics(log, "crash: ramp")["time_to_soaring_s"])
+
+
+def test_seed_lists():
+    assert benchmark.parse_seeds("0-3,7") == [0, 1, 2, 3, 7]
+    with pytest.raises(ValueError):
+        benchmark.parse_seeds("5-2")
