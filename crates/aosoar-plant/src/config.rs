@@ -74,6 +74,9 @@ pub struct PropulsionParams {
     pub windmill_onset_mps: f64,
     pub windmill_onset_width_mps: f64,
     pub cd_windmill: f64,
+    /// The windmilling drag left at rotor speed n is `(1 - (n/n0)^a)^b`, a and b these two.
+    pub windmill_unload_speed_exponent: f64,
+    pub windmill_unload_exponent: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -319,7 +322,19 @@ impl AircraftConfig {
             check_positive("max_rev_per_s", p.max_rev_per_s, 2000.0)?;
             check_range("windmill_onset_mps", p.windmill_onset_mps, 0.0, 50.0)?;
             check_positive("windmill_onset_width_mps", p.windmill_onset_width_mps, 10.0)?;
-            check_range("cd_windmill", p.cd_windmill, 0.0, 2.0)
+            check_range("cd_windmill", p.cd_windmill, 0.0, 2.0)?;
+            check_range(
+                "windmill_unload_speed_exponent",
+                p.windmill_unload_speed_exponent,
+                0.5,
+                4.0,
+            )?;
+            check_range(
+                "windmill_unload_exponent",
+                p.windmill_unload_exponent,
+                0.5,
+                4.0,
+            )
         })()
         .map_err(|e| t(e, "propulsion"))?;
         let act = &self.actuators;

@@ -47,14 +47,20 @@ pub fn propeller(
     }
 
     // Windmilling drag of the idle rotor, fading out as the motor drives the rotor up to the
-    // zero-thrust speed n_0 = V / (J_0 D), where the driven thrust takes over: the force is then
-    // continuous and monotone in throttle, with no dead band between windmilling and thrust.
+    // zero-thrust speed n_0 = V / (J_0 D), where the driven thrust takes over: the drag left is
+    // (1 - (n/n_0)^a)^b, continuous and monotone in throttle, with no dead band between
+    // windmilling and thrust. (a, b) = (1, 2) unloads the rotor fastest at zero throttle;
+    // a > 1 makes the first percent of throttle do little, as when the ESC freewheels below the
+    // speed at which the airflow already spins the rotor.
     let onset = windmill_onset(p, v);
     if onset > 0.0 && v > 0.0 {
         let n_zero_thrust = v / (p.j_zero_thrust * d);
-        let unloaded = (1.0 - n / n_zero_thrust).max(0.0);
+        let speed = (n / n_zero_thrust).min(1.0);
+        let left = (1.0 - speed.powf(p.windmill_unload_speed_exponent))
+            .max(0.0)
+            .powf(p.windmill_unload_exponent);
         let disk_area = std::f64::consts::PI * d * d / 4.0;
-        thrust -= onset * 0.5 * rho * v * v * disk_area * p.cd_windmill * unloaded * unloaded;
+        thrust -= onset * 0.5 * rho * v * v * disk_area * p.cd_windmill * left;
     }
     (thrust, torque)
 }
@@ -108,5 +114,32 @@ mod tests {
         );
         assert!(below.abs() < 1e-3 * above.abs());
         assert!(above < 0.0);
+    }
+
+    /// The unloading shape: (a, b) = (1, 2) unloads fastest at zero throttle; a = 2 leaves the
+    /// first percent of throttle almost without effect; both reach zero drag at n0, monotone.
+    #[test]
+    fn windmilling_drag_unloads_as_configured() {
+        let v = 10.5;
+        let drag = |p: &PropulsionParams, throttle: f64| -propeller(p, 1.225, throttle, v).0;
+        let fast = p();
+        let mut slow = p();
+        slow.windmill_unload_speed_exponent = 2.0;
+        slow.windmill_unload_exponent = 1.0;
+        let n0_throttle = v / (fast.j_zero_thrust * fast.diameter_m) / fast.max_rev_per_s;
+        for p in [&fast, &slow] {
+            let full = drag(p, 0.0);
+            assert!(full > 0.0 && drag(p, n0_throttle).abs() < 1e-9);
+            let mut last = full;
+            for i in 1..=20 {
+                let d = drag(p, n0_throttle * i as f64 / 20.0);
+                assert!(d <= last + 1e-12);
+                last = d;
+            }
+        }
+        let x = 0.01 / n0_throttle; // 1 % throttle as a fraction of n0
+        let full = drag(&fast, 0.0);
+        assert!((drag(&fast, 0.01) / full - (1.0 - x).powi(2)).abs() < 1e-9);
+        assert!((drag(&slow, 0.01) / full - (1.0 - x * x)).abs() < 1e-9);
     }
 }
