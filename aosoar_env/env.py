@@ -5,7 +5,8 @@ One step is one decision: the paper's INDI + WLS autopilot flies the 6-DOF aircr
 setpoint the action chose; the reward is minus the AOSearch cost of that decision (paper eq. 6:
 ``k1*T + k2*|xdot| + k3*|zdot| + k4*|q|``, means over the decision), or minus the task's crash
 penalty when the flight ended: a fixed part plus a part per decision left before the horizon (by
-default the cost of full throttle, so that ending a flight early never pays).
+default the cost of holding the standby, so that ending a flight early never beats holding the
+start).
 
 Actions (clipped to the action space; NaN or inf raises ``ValueError`` and changes nothing):
 

@@ -64,8 +64,11 @@ def train(
     torch.set_num_threads(1)
     os.makedirs(out, exist_ok=True)
     venv = VecMonitor(AOSoarSB3VecEnv(int(cfg["num_envs"]), task))
-    if cfg.get("normalize", False):
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=hp.get("gamma", 0.99))
+    norm_obs, norm_reward = cfg.get("normalize_obs", False), cfg.get("normalize_reward", False)
+    if norm_obs or norm_reward:
+        venv = VecNormalize(
+            venv, norm_obs=norm_obs, norm_reward=norm_reward, gamma=hp.get("gamma", 0.99)
+        )
     venv.seed(seed)
     cls = PPO if algo == "ppo" else SAC
     model = cls(

@@ -333,15 +333,22 @@ mod tests {
     }
 
     #[test]
-    fn a_crash_costs_at_least_the_rest_of_the_horizon_at_full_throttle() {
+    fn a_crash_costs_at_least_the_rest_of_the_horizon_at_the_standby() {
         let (p, w) = parts();
         let task = Task::load("default").unwrap();
         let e = Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).unwrap();
-        let full_throttle = 100.0 * task.cost.k1_per_pct;
+        let standby = task.cost.k1_per_pct
+            * match task.start {
+                Start::Standby {
+                    standby_throttle_pct,
+                    ..
+                } => standby_throttle_pct,
+                _ => unreachable!(),
+            };
         // 600 s horizon, 5 s decisions: a crash in the first decision leaves 120 unflown.
-        assert_eq!(e.crash_penalty(2.0), 1000.0 + 120.0 * full_throttle);
+        assert_eq!(e.crash_penalty(2.0), 1000.0 + 120.0 * standby);
         assert_eq!(e.crash_penalty(600.0), 1000.0);
-        assert!(e.crash_penalty(300.0) > 60.0 * full_throttle);
+        assert!(e.crash_penalty(300.0) > 60.0 * standby);
     }
 
     #[test]
