@@ -2,7 +2,9 @@
 
 Measures, in one run (compare the ratios, not absolute times, on a shared machine):
 the Python overhead of ``AOSoarEnv.step`` over the Rust call it wraps, at the default decision
-period; the vector env's speed-up from 1 to 2 threads; and the time of a reset.
+period; the vector env's speed-up from 1 to 2 threads; the same speed-up for two separate
+processes stepping one env each (the machine's own ceiling for this work: no shared memory, no
+joins); and the time of a reset.
 """
 
 from __future__ import annotations
@@ -25,6 +27,29 @@ def _best(f, repeats: int) -> float:
         f()
         times.append(time.perf_counter() - t0)
     return min(times)
+
+
+def _process_steps(decisions: int) -> float:
+    """Seconds one process takes to fly ``decisions`` decisions of one env (Rust, no Python loop
+    overhead to speak of)."""
+    core = _core.EnvCore("no_ramp", horizon_s=8e4)
+    core.reset(0)
+    core.step(0.0, 0.0)
+    t0 = time.perf_counter()
+    for _ in range(decisions):
+        core.step(0.0, 0.0)
+    return time.perf_counter() - t0
+
+
+def process_scaling(decisions: int) -> float:
+    """Decisions/s of two processes at once over one process alone."""
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_process_steps, [1, 1])  # start-up
+        one = pool.apply(_process_steps, (decisions,))
+        two = max(pool.map(_process_steps, [decisions, decisions]))
+    return (2 * decisions / two) / (decisions / one)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,6 +90,8 @@ def main(argv: list[str] | None = None) -> int:
             f" {rates[threads]:.1f} decisions/s"
         )
     print(f"2 threads / 1 thread: {rates[2] / rates[1]:.2f}x")
+    ceiling = process_scaling(args.num_envs * (args.decisions // 2))
+    print(f"2 processes / 1 process (one env each, the machine's ceiling): {ceiling:.2f}x")
 
     fresh = _core.EnvCore("default")
     fresh.reset(0)  # solves the wind for its slope bin once
