@@ -10,7 +10,9 @@ and picks the next setpoint move:
   marking ``returned``) when it rose; a random one of forward (+x, into the wind), backward, up,
   down right after a return. The very first direction is random too.
 
-It therefore searches again by itself when the cost rises above the threshold. Its random choices
+It therefore searches again by itself when the cost rises above the threshold: as the reference
+implementation does (it forgets the last cost while it stays), that first step goes in a random
+direction, since the move before the stay says nothing about what changed. Its random choices
 come from the seed it is given. It is a policy with stable-baselines3's ``predict`` signature, for
 the env's default ``action_mode="delta"``: the action is the step divided by the env's largest
 step (``max_step_m``, 0.3 m).
@@ -84,7 +86,10 @@ class _Search:
             self.first = False
             return np.zeros(2)
         if cost < config.threshold:
-            move = np.zeros(2)
+            # Stay, and forget: the next search starts afresh, in a random direction.
+            self.previous_cost = np.inf
+            self.returned = True
+            return np.zeros(2)
         else:
             if cost < self.previous_cost:
                 if self.returned:

@@ -52,10 +52,15 @@ def test_keeps_direction_while_the_cost_falls_then_steps_back_and_picks_a_random
 
 def test_stays_below_the_threshold_and_searches_again_above_it():
     s = AOSearch(seed=0)
-    m = moves(s, [150.0, 42.9, 40.0, 30.0, 60.0])
+    m = moves(s, [150.0, 42.9, 40.0, 30.0, 60.0, 50.0])
     assert all(np.all(x == 0.0) for x in m[1:4])
-    # 60 after 30: worse, so back (the opposite of the last direction), 0.05 m (< 1.5 thr).
-    np.testing.assert_allclose(m[4], -0.05 * (m[0] / 0.3))
+    # Above the threshold again: a fresh search, a random direction, 0.05 m (< 1.5 thr) ...
+    assert any(np.allclose(m[4], 0.05 * d) for d in DIRECTIONS)
+    # ... kept while the cost falls.
+    np.testing.assert_allclose(m[5], m[4])
+    # Over seeds, the direction after a stay is not always the same.
+    firsts = {tuple(moves(AOSearch(seed), [150.0, 40.0, 60.0])[2]) for seed in range(30)}
+    assert len(firsts) > 1
 
 
 def test_random_choices_come_from_the_seed_and_each_env_of_a_batch_has_its_own_search():
