@@ -56,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m aosoar_env.benchmarks", description=__doc__)
     p.add_argument("--decisions", type=int, default=20, help="decisions per measurement")
     p.add_argument("--num-envs", type=int, default=4, help="vector env size")
+    p.add_argument("--rounds", type=int, default=5, help="rounds of the scaling measurement")
     args = p.parse_args(argv)
 
     env = gym.make("AOSoar-v0", task="no_ramp", horizon_s=8e4).unwrapped
@@ -76,22 +77,36 @@ def main(argv: list[str] | None = None) -> int:
     print(f"decision (5 s at 500 Hz): Rust {t_rust * 1e3:.3f} ms, env.step {t_env * 1e3:.3f} ms,"
           f" Python overhead {100 * (t_env - t_rust) / t_rust:.2f} %")  # fmt: skip
 
-    rates = {}
-    for threads in (1, 2):
-        venv = aosoar_env.vector.AOSoarVectorEnv(
+    # On a shared 2-core machine one timing moves by +-30 %: measure 1 and 2 threads in turn,
+    # `rounds` times, and report the median ratio (and the machine's own ceiling likewise).
+    venvs = {
+        threads: aosoar_env.vector.AOSoarVectorEnv(
             args.num_envs, "no_ramp", horizon_s=8e4, threads=threads
         )
-        venv.reset(seed=0)
-        actions = np.zeros((args.num_envs, 2), np.float32)
-        t = _best(lambda v=venv, a=actions: [v.step(a) for _ in range(args.decisions // 2)], 3)
-        rates[threads] = args.num_envs * (args.decisions // 2) / t
+        for threads in (1, 2)
+    }
+    actions = np.zeros((args.num_envs, 2), np.float32)
+    for v in venvs.values():
+        v.reset(seed=0)
+    steps = max(1, args.decisions // 2)
+    ratios, ceilings = [], []
+    for _ in range(args.rounds):
+        rates = {}
+        for threads, v in venvs.items():
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                v.step(actions)
+            rates[threads] = args.num_envs * steps / (time.perf_counter() - t0)
+        ratios.append(rates[2] / rates[1])
+        ceilings.append(process_scaling(args.num_envs * steps))
         print(
-            f"vector env, {args.num_envs} envs, {threads} thread(s):"
-            f" {rates[threads]:.1f} decisions/s"
+            f"vector env, {args.num_envs} envs: 1 thread {rates[1]:.1f}, 2 threads"
+            f" {rates[2]:.1f} decisions/s ({ratios[-1]:.2f}x); 2 processes / 1: {ceilings[-1]:.2f}x"
         )
-    print(f"2 threads / 1 thread: {rates[2] / rates[1]:.2f}x")
-    ceiling = process_scaling(args.num_envs * (args.decisions // 2))
-    print(f"2 processes / 1 process (one env each, the machine's ceiling): {ceiling:.2f}x")
+    print(
+        f"median over {args.rounds} rounds: 2 threads / 1 thread {np.median(ratios):.2f}x;"
+        f" 2 processes / 1 process (one env each, the machine's ceiling) {np.median(ceilings):.2f}x"
+    )
 
     fresh = _core.EnvCore("default")
     fresh.reset(0)  # solves the wind for its slope bin once

@@ -11,7 +11,7 @@ use aosoar_plant::config::PlantConfig;
 use aosoar_wind::WindSource;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 pub use crate::episode::ActionMode;
 
@@ -25,8 +25,24 @@ pub enum Autoreset {
     SameStep,
 }
 
+/// One env's part of a batch step: its slot and its rows of the outputs.
+struct EnvStep<'a> {
+    i: usize,
+    slot: &'a mut Slot,
+    obs: &'a mut [f32],
+    fin: &'a mut [f32],
+    reward: &'a mut f64,
+    term: &'a mut bool,
+    trunc: &'a mut bool,
+    thr: &'a mut f64,
+    cost: &'a mut f64,
+    soared: &'a mut bool,
+}
+
 struct Slot {
-    episode: Option<Episode>,
+    /// Boxed: each env's hot state in its own allocation, so that two threads stepping
+    /// neighbouring envs never write the same cache line.
+    episode: Option<Box<Episode>>,
     /// Draws the seeds of this env's later episodes.
     seeds: Xoshiro256PlusPlus,
     needs_reset: bool,
@@ -125,7 +141,7 @@ impl Batch {
         let episodes = self.parallel(|b, i| b.new_episode(seed.wrapping_add(i as u64)), n)?;
         for (i, (slot, e)) in self.slots.iter_mut().zip(episodes).enumerate() {
             obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].copy_from_slice(&e.observation());
-            slot.episode = Some(e);
+            slot.episode = Some(Box::new(e));
             slot.seeds = Xoshiro256PlusPlus::seed_from_u64(
                 seed.wrapping_add(i as u64) ^ 0xA5A5_5A5A_F00D_CAFE,
             );
@@ -166,8 +182,10 @@ impl Batch {
     }
 
     /// Step every env with `actions` (n x 2, in the action mode's units). Envs that ended on the
-    /// previous call are reset instead (reward 0, not done), with their next seed. Each thread
-    /// writes its envs' rows of the outputs directly.
+    /// previous call are reset instead (reward 0, not done), with their next seed. The threads
+    /// take the envs one at a time from a shared queue (a thread the host slows down takes fewer)
+    /// and write each env's rows of the outputs directly; an env's result depends on its own
+    /// state only, so the assignment does not change it.
     pub fn step(&mut self, actions: &[f64], out: StepOut<'_>) -> Result<(), FlightError> {
         let n = self.slots.len();
         if actions.len() != 2 * n {
@@ -186,7 +204,7 @@ impl Batch {
             .map(|s| s.needs_reset.then(|| s.seeds.next_u64()))
             .collect();
         let (mode, same_step) = (self.mode, self.autoreset == Autoreset::SameStep);
-        let chunk = n.div_ceil(self.threads.min(n).max(1));
+        let threads = self.threads.min(n).max(1);
         let (task, plant, controller, wind, turbulence) = (
             &self.task,
             &self.plant,
@@ -204,75 +222,96 @@ impl Batch {
             soared,
             final_obs,
         } = out;
-        let results: Vec<Result<(), FlightError>> = std::thread::scope(|sc| {
-            let handles: Vec<_> = self
-                .slots
-                .chunks_mut(chunk)
-                .zip(obs.chunks_mut(chunk * OBSERVATION_LEN))
-                .zip(reward.chunks_mut(chunk))
-                .zip(terminated.chunks_mut(chunk))
-                .zip(truncated.chunks_mut(chunk))
-                .zip(throttle_pct.chunks_mut(chunk))
-                .zip(cost.chunks_mut(chunk))
-                .zip(soared.chunks_mut(chunk))
-                .zip(final_obs.chunks_mut(chunk * OBSERVATION_LEN))
-                .enumerate()
-                .map(
-                    |(
-                        t,
-                        ((((((((slots, obs), reward), term), trunc), thr), cost), soared), fin),
-                    )| {
-                        let reset_seeds = &reset_seeds;
-                        sc.spawn(move || -> Result<(), FlightError> {
-                            let new_episode = |seed| {
-                                Episode::new(
-                                    task,
-                                    plant.clone(),
-                                    controller,
-                                    wind.clone(),
-                                    seed,
-                                    turbulence,
-                                )
-                            };
-                            for (k, slot) in slots.iter_mut().enumerate() {
-                                let i = t * chunk + k;
-                                let rows = k * OBSERVATION_LEN..(k + 1) * OBSERVATION_LEN;
-                                let row = &mut obs[rows.clone()];
-                                if let Some(seed) = reset_seeds[i] {
-                                    let e = new_episode(seed)?;
-                                    row.copy_from_slice(&e.observation());
-                                    fin[rows].copy_from_slice(row);
-                                    slot.episode = Some(e);
-                                    slot.needs_reset = false;
-                                    (reward[k], term[k], trunc[k], thr[k], cost[k], soared[k]) =
-                                        (0.0, false, false, 0.0, 0.0, false);
-                                    continue;
-                                }
-                                let e = slot
-                                    .episode
-                                    .as_mut()
-                                    .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
-                                let (a, b) = (actions[2 * i], actions[2 * i + 1]);
-                                let d = e.step_action(a, b, mode)?;
-                                slot.needs_reset = d.terminated || d.truncated;
-                                row.copy_from_slice(&e.observation());
-                                fin[rows].copy_from_slice(row);
-                                if same_step && slot.needs_reset {
-                                    let e = new_episode(slot.seeds.next_u64())?;
-                                    row.copy_from_slice(&e.observation());
-                                    slot.episode = Some(e);
-                                    slot.needs_reset = false;
-                                }
-                                (reward[k], term[k], trunc[k]) =
-                                    (d.reward, d.terminated, d.truncated);
-                                (thr[k], cost[k], soared[k]) =
-                                    (d.terms.throttle_pct, d.cost, d.soared);
-                            }
-                            Ok(())
-                        })
-                    },
+        let work: Vec<EnvStep<'_>> = self
+            .slots
+            .iter_mut()
+            .zip(obs.chunks_mut(OBSERVATION_LEN))
+            .zip(final_obs.chunks_mut(OBSERVATION_LEN))
+            .zip(reward.iter_mut())
+            .zip(terminated.iter_mut())
+            .zip(truncated.iter_mut())
+            .zip(throttle_pct.iter_mut())
+            .zip(cost.iter_mut())
+            .zip(soared.iter_mut())
+            .enumerate()
+            .map(
+                |(i, ((((((((slot, obs), fin), reward), term), trunc), thr), cost), soared))| {
+                    EnvStep {
+                        i,
+                        slot,
+                        obs,
+                        fin,
+                        reward,
+                        term,
+                        trunc,
+                        thr,
+                        cost,
+                        soared,
+                    }
+                },
+            )
+            .collect();
+        let queue = Mutex::new(work.into_iter());
+        let run = |w: EnvStep<'_>| -> Result<(), FlightError> {
+            let new_episode = |seed| {
+                Episode::new(
+                    task,
+                    plant.clone(),
+                    controller,
+                    wind.clone(),
+                    seed,
+                    turbulence,
                 )
-                .collect();
+            };
+            if let Some(seed) = reset_seeds[w.i] {
+                let e = new_episode(seed)?;
+                w.obs.copy_from_slice(&e.observation());
+                w.fin.copy_from_slice(w.obs);
+                w.slot.episode = Some(Box::new(e));
+                w.slot.needs_reset = false;
+                (*w.reward, *w.term, *w.trunc, *w.thr, *w.cost, *w.soared) =
+                    (0.0, false, false, 0.0, 0.0, false);
+                return Ok(());
+            }
+            let e = w
+                .slot
+                .episode
+                .as_mut()
+                .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
+            let d = e.step_action(actions[2 * w.i], actions[2 * w.i + 1], mode)?;
+            w.slot.needs_reset = d.terminated || d.truncated;
+            w.obs.copy_from_slice(&e.observation());
+            w.fin.copy_from_slice(w.obs);
+            if same_step && w.slot.needs_reset {
+                let e = new_episode(w.slot.seeds.next_u64())?;
+                w.obs.copy_from_slice(&e.observation());
+                w.slot.episode = Some(Box::new(e));
+                w.slot.needs_reset = false;
+            }
+            (*w.reward, *w.term, *w.trunc) = (d.reward, d.terminated, d.truncated);
+            (*w.thr, *w.cost, *w.soared) = (d.terms.throttle_pct, d.cost, d.soared);
+            Ok(())
+        };
+        let worker = || -> Result<(), FlightError> {
+            let mut first_error = Ok(());
+            loop {
+                let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+                match next {
+                    None => return first_error,
+                    Some(w) => {
+                        let r = run(w);
+                        if first_error.is_ok() {
+                            first_error = r;
+                        }
+                    }
+                }
+            }
+        };
+        if threads == 1 {
+            return worker();
+        }
+        let results: Vec<Result<(), FlightError>> = std::thread::scope(|sc| {
+            let handles: Vec<_> = (0..threads).map(|_| sc.spawn(worker)).collect();
             handles
                 .into_iter()
                 .map(|h| h.join().expect("batch worker"))
@@ -283,7 +322,7 @@ impl Batch {
 
     /// Env i's episode (None before the first reset).
     pub fn episode(&self, i: usize) -> Option<&Episode> {
-        self.slots.get(i).and_then(|s| s.episode.as_ref())
+        self.slots.get(i).and_then(|s| s.episode.as_deref())
     }
 }
 
