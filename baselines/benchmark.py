@@ -271,7 +271,8 @@ def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
         thr = [r["soaring_throttle_pct"] for r in soared]
         out.append(
             (f"{task}: mean throttle while soaring <= 1 % (paper 0.25 %)",
-             f"{np.mean(thr):.2f} % (seeds that soared)" if thr else "-",
+             f"mean {np.mean(thr):.2f} %, worst seed {np.max(thr):.2f} % (seeds that soared)"
+             if thr else "-",
              bool(thr) and float(np.max(thr)) <= 1.0)
         )  # fmt: skip
         tts = [r["time_to_soaring_s"] for r in soared]
@@ -298,8 +299,9 @@ def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
         )
 
         def tts(rows_):
+            # Median over all seeds, a seed that never soared counting as never (inf).
             v = [r["time_to_soaring_s"] for r in rows_]
-            return np.nanmedian(v) if np.isfinite(v).any() else np.inf
+            return float(np.median([x if np.isfinite(x) else np.inf for x in v]))
 
         out.append(
             (f"{agent} beats AOSearch on default (lower mean cost, earlier soaring)",

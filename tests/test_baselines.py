@@ -126,3 +126,22 @@ def test_seed_lists():
     assert benchmark.parse_seeds("0-3,7") == [0, 1, 2, 3, 7]
     with pytest.raises(ValueError):
         benchmark.parse_seeds("5-2")
+
+
+def test_targets_are_evaluated_on_the_rows():
+    def row(policy, task, seed, tts, soar_thr=0.3, crashed=0, onsets=2, cost=10.0):
+        return {
+            "policy": policy, "task": task, "seed": seed, "time_to_soaring_s": tts,
+            "soaring_throttle_pct": soar_thr, "crashed": crashed, "soaring_onsets": onsets,
+            "mean_cost": cost,
+        }  # fmt: skip
+
+    good = [row("aosearch", t, s, 150.0) for t in ("wind_sweep", "slope_sweep") for s in (1, 2)]
+    assert all(met for _, _, met in benchmark.checks(good))
+    late = good[:1] + [row("aosearch", "wind_sweep", 2, 450.0)] + good[2:]
+    assert [m for w, _, m in benchmark.checks(late) if "wind_sweep: time" in w] == [False]
+    # A learned agent soaring on one seed of three does not soar earlier than "never" (median).
+    base = [row("aosearch", "default", s, np.nan, cost=60.0) for s in range(3)]
+    agent = [row("sac", "default", 0, 100.0)] + [row("sac", "default", s, np.nan) for s in (1, 2)]
+    verdict = [m for w, _, m in benchmark.checks(base + agent) if w.startswith("sac")]
+    assert verdict == [False]
