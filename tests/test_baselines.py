@@ -3,6 +3,8 @@ metrics and files."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from aosoar_env.env import OBSERVATION_NAMES
 from baselines import benchmark
@@ -145,3 +147,22 @@ def test_targets_are_evaluated_on_the_rows():
     agent = [row("sac", "default", 0, 100.0)] + [row("sac", "default", s, np.nan) for s in (1, 2)]
     verdict = [m for w, _, m in benchmark.checks(base + agent) if w.startswith("sac")]
     assert verdict == [False]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    costs=st.lists(st.floats(0.0, 1000.0, allow_nan=False), min_size=1, max_size=40),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_aosearch_moves_are_one_of_its_steps_or_a_stay(costs, seed):
+    """Whatever the costs, each move is zero exactly when the cost is under the threshold, and
+    otherwise one of the four directions times the step size the cost calls for."""
+    s = AOSearch(seed)
+    for given_cost, move in zip(costs, moves(s, costs), strict=True):
+        # The cost as AOSearch reads it back from the float32 observation.
+        cost = CFG.cost(obs_with_cost(given_cost))
+        if cost < CFG.threshold:
+            assert np.all(move == 0.0)
+        else:
+            size = CFG.step_size(cost)
+            assert any(np.allclose(move, size * d) for d in DIRECTIONS), (cost, move)

@@ -4,6 +4,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import aosoar_env  # noqa: F401  (registers AOSoar-v0)
 
@@ -134,3 +136,28 @@ def test_vector_env_rejects_bad_actions():
         venv.step(np.zeros((3, 2)))
     venv.step(np.zeros((2, 2)))
     venv.close()
+
+
+_PROPERTY_ENV = {}
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    action=st.lists(
+        st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False), min_size=2, max_size=2
+    ),
+    mode=st.sampled_from(["delta", "absolute"]),
+)
+def test_any_finite_action_is_clipped_and_keeps_the_setpoint_in_the_search_region(action, mode):
+    if mode not in _PROPERTY_ENV:
+        e = gym.make("AOSoar-v0", task="no_ramp", action_mode=mode, decision_period_s=0.1)
+        e.reset(seed=0)
+        _PROPERTY_ENV[mode] = e
+    env = _PROPERTY_ENV[mode]
+    obs, _, term, trunc, info = env.step(np.array(action, np.float64))
+    assert env.observation_space.contains(obs)
+    (x0, x1), (z0, z1) = env.unwrapped._core.region()
+    x, _, z = info["setpoint"]
+    assert x0 - 1e-9 <= x <= x1 + 1e-9 and z0 - 1e-9 <= z <= z1 + 1e-9
+    if term or trunc:
+        env.reset(seed=0)
