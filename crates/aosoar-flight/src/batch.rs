@@ -11,7 +11,7 @@ use aosoar_plant::config::PlantConfig;
 use aosoar_wind::WindSource;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 pub use crate::episode::ActionMode;
 
@@ -58,6 +58,8 @@ pub struct Batch {
     autoreset: Autoreset,
     slots: Vec<Slot>,
     threads: usize,
+    /// Worker threads kept for the batch's life (None: step on the caller's thread).
+    pool: Option<rayon::ThreadPool>,
 }
 
 /// Per-env outputs of one batch step.
@@ -104,6 +106,13 @@ impl Batch {
             autoreset: Autoreset::NextStep,
             slots,
             threads: threads.max(1),
+            pool: (threads > 1).then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("aosoar-batch-{i}"))
+                    .build()
+                    .expect("batch thread pool")
+            }),
         }
     }
 
@@ -251,7 +260,6 @@ impl Batch {
                 },
             )
             .collect();
-        let queue = Mutex::new(work.into_iter());
         let run = |w: EnvStep<'_>| -> Result<(), FlightError> {
             let new_episode = |seed| {
                 Episode::new(
@@ -292,32 +300,22 @@ impl Batch {
             (*w.thr, *w.cost, *w.soared) = (d.terms.throttle_pct, d.cost, d.soared);
             Ok(())
         };
-        let worker = || -> Result<(), FlightError> {
-            let mut first_error = Ok(());
-            loop {
-                let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
-                match next {
-                    None => return first_error,
-                    Some(w) => {
-                        let r = run(w);
-                        if first_error.is_ok() {
-                            first_error = r;
-                        }
-                    }
-                }
-            }
-        };
-        if threads == 1 {
-            return worker();
-        }
-        let results: Vec<Result<(), FlightError>> = std::thread::scope(|sc| {
-            let handles: Vec<_> = (0..threads).map(|_| sc.spawn(worker)).collect();
-            handles
+        match (&self.pool, threads) {
+            (Some(pool), t) if t > 1 => {
+                use rayon::prelude::*;
+                // One env per task: idle workers steal the rest, so a thread the host slows
+                // down takes fewer envs.
+                pool.install(|| {
+                    work.into_par_iter()
+                        .with_max_len(1)
+                        .map(run)
+                        .collect::<Vec<_>>()
+                })
                 .into_iter()
-                .map(|h| h.join().expect("batch worker"))
                 .collect()
-        });
-        results.into_iter().collect()
+            }
+            _ => work.into_iter().try_for_each(run),
+        }
     }
 
     /// Env i's episode (None before the first reset).
