@@ -191,10 +191,10 @@ impl Batch {
     }
 
     /// Step every env with `actions` (n x 2, in the action mode's units). Envs that ended on the
-    /// previous call are reset instead (reward 0, not done), with their next seed. The threads
-    /// take the envs one at a time from a shared queue (a thread the host slows down takes fewer)
-    /// and write each env's rows of the outputs directly; an env's result depends on its own
-    /// state only, so the assignment does not change it.
+    /// previous call are reset instead (reward 0, not done), with their next seed. The batch's
+    /// worker threads take the envs one at a time (work stealing: a thread the host slows down
+    /// takes fewer) and write each env's rows of the outputs directly; an env's result depends on
+    /// its own state only, so the assignment does not change it.
     pub fn step(&mut self, actions: &[f64], out: StepOut<'_>) -> Result<(), FlightError> {
         let n = self.slots.len();
         if actions.len() != 2 * n {
