@@ -23,8 +23,7 @@ import os
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
-from . import _core
-from .env import OBSERVATION_NAMES, single_spaces
+from .vector import NativeBatch
 
 
 class AOSoarSB3VecEnv(VecEnv):
@@ -42,54 +41,29 @@ class AOSoarSB3VecEnv(VecEnv):
         threads: int | None = None,
         config: str | os.PathLike | None = None,
     ):
-        if action_mode not in ("delta", "absolute"):
-            raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
-        config = None if config is None else os.fspath(config)
-        self._core = _core.VecEnvCore(
-            os.fspath(task),
-            int(num_envs),
-            action_mode == "absolute",
-            bool(turbulence),
-            None if decision_period_s is None else float(decision_period_s),
-            None if horizon_s is None else float(horizon_s),
-            threads,
-            config,
-            autoreset="same_step",
-        )
-        single = _core.EnvCore(
-            os.fspath(task),
-            decision_period_s=decision_period_s,
-            horizon_s=horizon_s,
-            config=config,
-        )
+        self._batch = NativeBatch(
+            num_envs, task, action_mode=action_mode, turbulence=turbulence,
+            decision_period_s=decision_period_s, horizon_s=horizon_s, threads=threads,
+            config=config, autoreset="same_step",
+        )  # fmt: skip
         self.render_mode = None
-        self.task_name = single.task_name
-        self.max_step_m = single.max_step_m
-        self.decision_period_s = single.decision_period_s
-        observation_space, action_space = single_spaces(action_mode, single.region_from_edge)
-        super().__init__(int(num_envs), observation_space, action_space)
-        n, n_obs = self.num_envs, len(OBSERVATION_NAMES)
-        self._obs = np.zeros((n, n_obs), np.float32)
-        self._final_obs = np.zeros((n, n_obs), np.float32)
-        self._reward = np.zeros(n, np.float64)
-        self._terminated = np.zeros(n, bool)
-        self._truncated = np.zeros(n, bool)
-        self._throttle = np.zeros(n, np.float64)
-        self._cost = np.zeros(n, np.float64)
-        self._soared = np.zeros(n, bool)
+        self.task_name = self._batch.task_name
+        self.max_step_m = self._batch.max_step_m
+        self.decision_period_s = self._batch.decision_period_s
+        super().__init__(
+            self._batch.num_envs, self._batch.observation_space, self._batch.action_space
+        )
         self._actions: np.ndarray | None = None
         self._rng = np.random.default_rng()
-        self._reset_done = False
 
     def reset(self) -> np.ndarray:
         base = self._seeds[0]
         if base is None:
             base = int(self._rng.integers(0, 2**63 - 1))
-        self._core.reset(int(base) % 2**64, self._obs)
+        self._batch.reset(base)
         self._reset_seeds()
-        self._reset_done = True
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        return self._obs.copy()
+        return self._batch.obs.copy()
 
     def seed(self, seed: int | None = None) -> list[int | None]:
         """Seed the next ``reset``: env i gets ``seed + i``."""
@@ -99,40 +73,28 @@ class AOSoarSB3VecEnv(VecEnv):
         return list(self._seeds)
 
     def step_async(self, actions: np.ndarray) -> None:
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
-        if a.shape[1] != 2:
-            raise ValueError(
-                f"actions: expected shape ({self.num_envs}, 2), got {np.shape(actions)}"
-            )
-        if not np.all(np.isfinite(a)):
-            raise ValueError("actions: not finite")
-        if not self._reset_done:
-            raise ValueError("step() before reset(): call reset() first")
-        self._actions = np.ascontiguousarray(
-            np.clip(a, self.action_space.low, self.action_space.high)
-        )
+        a = np.asarray(actions, dtype=np.float64)
+        self._actions = self._batch.check_actions(a.reshape(self.num_envs, -1) if a.size else a)
 
     def step_wait(self):
         if self._actions is None:
             raise ValueError("step_wait() without step_async()")
         actions, self._actions = self._actions, None
-        self._core.step(
-            actions, self._obs, self._reward, self._terminated, self._truncated, self._throttle,
-            self._cost, self._soared, self._final_obs,
-        )  # fmt: skip
-        dones = self._terminated | self._truncated
+        b = self._batch
+        b.step(actions)
+        dones = b.terminated | b.truncated
         infos = []
         for i in range(self.num_envs):
             info = {
-                "cost": float(self._cost[i]),
-                "throttle_pct": float(self._throttle[i]),
-                "soared": bool(self._soared[i]),
+                "cost": float(b.cost[i]),
+                "throttle_pct": float(b.throttle_pct[i]),
+                "soared": bool(b.soared[i]),
             }
             if dones[i]:
-                info["terminal_observation"] = self._final_obs[i].copy()
-                info["TimeLimit.truncated"] = bool(self._truncated[i] and not self._terminated[i])
+                info["terminal_observation"] = b.final_obs[i].copy()
+                info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
             infos.append(info)
-        return self._obs.copy(), self._reward.astype(np.float32), dones, infos
+        return b.obs.copy(), b.reward.astype(np.float32), dones, infos
 
     def close(self) -> None:
         pass

@@ -19,6 +19,81 @@ from . import _core
 from .env import OBSERVATION_NAMES, check_modes, single_spaces
 
 
+class NativeBatch:
+    """One Rust batch of ``AOSoar-v0`` envs and the output arrays it writes into, allocated once:
+    what the Gymnasium vector env and the stable-baselines3 VecEnv both drive.
+
+    ``autoreset``: ``"next_step"`` (Gymnasium) or ``"same_step"`` (SB3; ``final_obs`` then holds
+    the last observation of an episode that ended and was reset in the step)."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        task: str | os.PathLike,
+        *,
+        action_mode: str,
+        turbulence: bool,
+        decision_period_s: float | None,
+        horizon_s: float | None,
+        threads: int | None,
+        config: str | os.PathLike | None,
+        autoreset: str = "next_step",
+    ):
+        check_modes(action_mode, None)
+        config = None if config is None else os.fspath(config)
+        decision_period_s = None if decision_period_s is None else float(decision_period_s)
+        horizon_s = None if horizon_s is None else float(horizon_s)
+        self.core = _core.VecEnvCore(
+            os.fspath(task), int(num_envs), action_mode == "absolute", bool(turbulence),
+            decision_period_s, horizon_s, threads, config, autoreset=autoreset,
+        )  # fmt: skip
+        single = _core.EnvCore(
+            os.fspath(task), decision_period_s=decision_period_s, horizon_s=horizon_s, config=config
+        )
+        self.num_envs = int(num_envs)
+        self.task_name = single.task_name
+        self.max_step_m = single.max_step_m
+        self.decision_period_s = single.decision_period_s
+        self.observation_space, self.action_space = single_spaces(
+            action_mode, single.region_from_edge
+        )
+        n, n_obs = self.num_envs, len(OBSERVATION_NAMES)
+        self.obs = np.zeros((n, n_obs), np.float32)
+        self.final_obs = np.zeros((n, n_obs), np.float32)
+        self.reward = np.zeros(n, np.float64)
+        self.terminated = np.zeros(n, bool)
+        self.truncated = np.zeros(n, bool)
+        self.throttle_pct = np.zeros(n, np.float64)
+        self.cost = np.zeros(n, np.float64)
+        self.soared = np.zeros(n, bool)
+        self.reset_done = False
+
+    def reset(self, seed: int) -> None:
+        """Env i starts the episode a single env gets from ``reset(seed=seed + i)``."""
+        self.core.reset(int(seed) % 2**64, self.obs)
+        self.reset_done = True
+
+    def check_actions(self, actions) -> np.ndarray:
+        """``actions`` as a C-contiguous (n, 2) float64 array clipped to the action space; a
+        wrong shape, a non-finite value or a step before reset raises ``ValueError``."""
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (self.num_envs, 2):
+            raise ValueError(f"actions: expected shape ({self.num_envs}, 2), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("actions: not finite")
+        if not self.reset_done:
+            raise ValueError("step() before reset(): call reset() first")
+        low, high = self.action_space.low, self.action_space.high
+        return np.ascontiguousarray(np.clip(a, low, high))
+
+    def step(self, actions: np.ndarray) -> None:
+        """Step every env (in Rust threads, GIL released) with actions from ``check_actions``."""
+        self.core.step(
+            actions, self.obs, self.reward, self.terminated, self.truncated, self.throttle_pct,
+            self.cost, self.soared, self.final_obs,
+        )  # fmt: skip
+
+
 class AOSoarVectorEnv(VectorEnv):
     """``num_envs`` copies of ``AOSoar-v0`` in one Rust batch."""
 
@@ -43,74 +118,35 @@ class AOSoarVectorEnv(VectorEnv):
                 f"render_mode: {render_mode!r}: the vector env does not render; render a single"
                 " AOSoar-v0 (gymnasium.make) seeded like the env you want to watch"
             )
-        self._core = _core.VecEnvCore(
-            os.fspath(task),
-            int(num_envs),
-            action_mode == "absolute",
-            bool(turbulence),
-            None if decision_period_s is None else float(decision_period_s),
-            None if horizon_s is None else float(horizon_s),
-            threads,
-            None if config is None else os.fspath(config),
-        )
-        self.num_envs = int(num_envs)
+        self._batch = NativeBatch(
+            num_envs, task, action_mode=action_mode, turbulence=turbulence,
+            decision_period_s=decision_period_s, horizon_s=horizon_s, threads=threads,
+            config=config,
+        )  # fmt: skip
+        self.num_envs = self._batch.num_envs
         self.render_mode = render_mode
-        single = _core.EnvCore(
-            os.fspath(task),
-            decision_period_s=decision_period_s,
-            horizon_s=horizon_s,
-            config=None if config is None else os.fspath(config),
-        )
-        region, self._max_step_m = single.region_from_edge, single.max_step_m
-        self.single_observation_space, self.single_action_space = single_spaces(action_mode, region)
+        self.single_observation_space = self._batch.observation_space
+        self.single_action_space = self._batch.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n, n_obs = self.num_envs, len(OBSERVATION_NAMES)
-        self._obs = np.zeros((n, n_obs), np.float32)
-        self._reward = np.zeros(n, np.float64)
-        self._terminated = np.zeros(n, bool)
-        self._truncated = np.zeros(n, bool)
-        self._throttle = np.zeros(n, np.float64)
-        self._cost = np.zeros(n, np.float64)
-        self._soared = np.zeros(n, bool)
-        self._final_obs = np.zeros((n, n_obs), np.float32)
-        self._reset_done = False
 
     @property
     def max_step_m(self) -> float:
         """The setpoint move (m) of a delta action of 1."""
-        return self._max_step_m
+        return self._batch.max_step_m
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         base = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
-        self._core.reset(int(base) % 2**64, self._obs)
-        self._reset_done = True
-        return self._obs.copy(), {}
+        self._batch.reset(base)
+        return self._batch.obs.copy(), {}
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (self.num_envs, 2):
-            raise ValueError(f"actions: expected shape ({self.num_envs}, 2), got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError("actions: not finite")
-        if not self._reset_done:
-            raise ValueError("step() before reset(): call reset() first")
-        low, high = self.single_action_space.low, self.single_action_space.high
-        a = np.ascontiguousarray(np.clip(a, low, high))
-        self._core.step(
-            a, self._obs, self._reward, self._terminated, self._truncated, self._throttle,
-            self._cost, self._soared, self._final_obs,
-        )  # fmt: skip
+        b = self._batch
+        b.step(b.check_actions(actions))
         infos = {
-            "cost": self._cost.copy(),
-            "throttle_pct": self._throttle.copy(),
-            "soared": self._soared.copy(),
+            "cost": b.cost.copy(),
+            "throttle_pct": b.throttle_pct.copy(),
+            "soared": b.soared.copy(),
         }
-        return (
-            self._obs.copy(),
-            self._reward.copy(),
-            self._terminated.copy(),
-            self._truncated.copy(),
-            infos,
-        )
+        return b.obs.copy(), b.reward.copy(), b.terminated.copy(), b.truncated.copy(), infos
