@@ -6,16 +6,13 @@
 use aosoar_autopilot::ControllerConfig;
 use aosoar_flight::{CostGains, Flight, Schedule, Setup};
 use aosoar_plant::config::PlantConfig;
-use aosoar_wind::{BuiltinWind, WindSource};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::sync::Arc;
 
 fn bench(c: &mut Criterion) {
     let plant = Arc::new(PlantConfig::default_config());
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
-    ));
+    let wind = plant.builtin_wind().unwrap();
     let (x_top, z_top) = plant.tunnel.ramp_top_edge(23.2);
     let setup = Setup {
         plant: plant.clone(),

@@ -15,7 +15,7 @@ use aosoar_plant::aero::Surfaces;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::plant::{Plant, hover_start};
 use aosoar_plant::trim::powered;
-use aosoar_wind::{BuiltinWind, WindSource};
+use aosoar_wind::WindSource;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::sync::Arc;
 
@@ -139,9 +139,7 @@ fn fit_quadratic(vs: &[f64], ys: &[f64]) -> (f64, f64) {
 
 fn main() {
     let cfg = Arc::new(PlantConfig::default_config());
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(cfg.tunnel.clone(), cfg.wind.clone()).unwrap(),
-    ));
+    let wind = cfg.builtin_wind().unwrap();
     let vs = [8.0, 9.0, 10.0, 11.0, 12.0, 13.0];
     for (name, which) in [("pitch_eff", 0), ("roll_eff", 1), ("yaw_eff", 2)] {
         let ys: Vec<f64> = vs

@@ -4,7 +4,6 @@
 use aosoar_autopilot::ControllerConfig;
 use aosoar_flight::{CostGains, Flight, Schedule, Setup};
 use aosoar_plant::config::PlantConfig;
-use aosoar_wind::{BuiltinWind, WindSource};
 use std::sync::Arc;
 
 fn main() {
@@ -21,9 +20,7 @@ fn main() {
         .unwrap(),
         None => PlantConfig::default_config(),
     });
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
-    ));
+    let wind = plant.builtin_wind().unwrap();
     let (x_top, z_top) = plant.tunnel.ramp_top_edge(slope);
     let start = if slope == 0.0 {
         [dx, 0.0, dz]

@@ -291,13 +291,10 @@ impl Episode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aosoar_wind::BuiltinWind;
 
     fn parts() -> (Arc<PlantConfig>, WindSource) {
         let p = Arc::new(PlantConfig::default_config());
-        let w = WindSource::Builtin(Arc::new(
-            BuiltinWind::new(p.tunnel.clone(), p.wind.clone()).unwrap(),
-        ));
+        let w = p.builtin_wind().unwrap();
         (p, w)
     }
 

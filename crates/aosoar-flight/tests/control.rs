@@ -6,7 +6,7 @@ use aosoar_flight::{CostGains, Flight, Schedule, Setup};
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::equilibria::{SearchWindow, soaring_equilibria};
 use aosoar_plant::trim::GlidePolar;
-use aosoar_wind::{BuiltinWind, WindSource};
+use aosoar_wind::WindSource;
 use std::sync::{Arc, OnceLock};
 
 fn plant() -> Arc<PlantConfig> {
@@ -19,9 +19,7 @@ fn wind() -> WindSource {
     static W: OnceLock<WindSource> = OnceLock::new();
     W.get_or_init(|| {
         let c = plant();
-        WindSource::Builtin(Arc::new(
-            BuiltinWind::new(c.tunnel.clone(), c.wind.clone()).unwrap(),
-        ))
+        c.builtin_wind().unwrap()
     })
     .clone()
 }

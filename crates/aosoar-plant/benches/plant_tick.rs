@@ -3,13 +3,11 @@
 //!
 //! `cargo bench -p aosoar-plant --bench plant_tick`
 
-use aosoar_plant::WindSource;
 use aosoar_plant::actuators::ActuatorCommand;
 use aosoar_plant::aero::Surfaces;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::plant::{Plant, hover_start};
 use aosoar_plant::trim::powered;
-use aosoar_wind::BuiltinWind;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;
@@ -17,9 +15,7 @@ use std::sync::Arc;
 
 fn bench(c: &mut Criterion) {
     let cfg = Arc::new(PlantConfig::default_config());
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(cfg.tunnel.clone(), cfg.wind.clone()).unwrap(),
-    ));
+    let wind = cfg.builtin_wind().unwrap();
     let (x_top, z_top) = cfg.tunnel.ramp_top_edge(23.2);
     let t = powered(&cfg, 8.5, 0.0).unwrap();
     let init = hover_start(

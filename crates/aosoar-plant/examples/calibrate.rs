@@ -15,8 +15,7 @@
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::equilibria::{SearchWindow, band_thickness, soaring_equilibria};
 use aosoar_plant::trim::{GlidePolar, powered};
-use aosoar_wind::{BuiltinWind, WindSource};
-use std::sync::Arc;
+use aosoar_wind::WindSource;
 
 const TARGET_HEIGHT_ABOVE_EDGE_M: f64 = 0.5;
 const PROBE_AHEAD_OF_EDGE_M: f64 = 0.5;
@@ -61,9 +60,7 @@ fn edge_equilibrium_height(cfg: &PlantConfig, wind: &WindSource, jet: f64, slope
 
 fn main() {
     let mut cfg = PlantConfig::default_config();
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(cfg.tunnel.clone(), cfg.wind.clone()).expect("wind model"),
-    ));
+    let wind = cfg.builtin_wind().expect("wind model");
 
     let k = bisect(0.03, 0.4, |k| {
         let mut c = cfg.clone();

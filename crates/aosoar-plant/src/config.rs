@@ -204,6 +204,13 @@ impl PlantConfig {
         Self::load(&ConfigPaths::default()).expect("the built-in configuration is valid")
     }
 
+    /// The built-in wind model of this tunnel and wind configuration (its slope bins are solved
+    /// on first use and shared by every clone).
+    pub fn builtin_wind(&self) -> Result<aosoar_wind::WindSource, ConfigError> {
+        let model = aosoar_wind::BuiltinWind::new(self.tunnel.clone(), self.wind.clone())?;
+        Ok(aosoar_wind::WindSource::Builtin(std::sync::Arc::new(model)))
+    }
+
     /// Load and validate; an error names the file, the key and the allowed range.
     pub fn load(paths: &ConfigPaths) -> Result<Self, ConfigError> {
         let (text, origin) = read(&paths.aircraft, DEFAULT_AIRCRAFT, "aircraft.toml")?;

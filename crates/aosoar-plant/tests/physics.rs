@@ -8,7 +8,6 @@ use aosoar_plant::equilibria::{SearchWindow, band_thickness, soaring_equilibria}
 use aosoar_plant::plant::{FlightEnd, Plant, hover_start};
 use aosoar_plant::trim::{GlidePolar, glide, powered};
 use aosoar_plant::{Obstacle, WindSource};
-use aosoar_wind::BuiltinWind;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::sync::{Arc, OnceLock};
 
@@ -22,9 +21,7 @@ fn wind() -> WindSource {
     static W: OnceLock<WindSource> = OnceLock::new();
     W.get_or_init(|| {
         let c = cfg();
-        WindSource::Builtin(Arc::new(
-            BuiltinWind::new(c.tunnel.clone(), c.wind.clone()).unwrap(),
-        ))
+        c.builtin_wind().unwrap()
     })
     .clone()
 }

@@ -5,7 +5,7 @@
 use aosoar_plant::config::{ConfigPaths, PlantConfig};
 use aosoar_plant::equilibria::{self, SearchWindow};
 use aosoar_plant::trim::{self as trimming, GlidePolar};
-use aosoar_wind::{BuiltinWind, GriddedWind, WindSource};
+use aosoar_wind::{GriddedWind, WindSource};
 use numpy::ndarray::ArrayD;
 use numpy::{
     IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
@@ -73,9 +73,7 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
         }
     };
     let config = Arc::new(PlantConfig::load(&paths).map_err(value_error)?);
-    let builtin = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(config.tunnel.clone(), config.wind.clone()).map_err(value_error)?,
-    ));
+    let builtin = config.builtin_wind().map_err(value_error)?;
     let polar = GlidePolar::standard(&config);
     let ctx = Arc::new(Context {
         config,
