@@ -8,11 +8,10 @@
 //! medians of the ratios printed: on a shared machine one measurement moves by +-30 %.
 
 use aosoar_autopilot::ControllerConfig;
-use aosoar_flight::batch::{ActionMode, Batch, StepOut};
-use aosoar_flight::episode::{Episode, OBSERVATION_LEN};
+use aosoar_flight::batch::{ActionMode, Batch, StepBuffers};
+use aosoar_flight::episode::Episode;
 use aosoar_flight::task::Task;
 use aosoar_plant::config::PlantConfig;
-use aosoar_wind::{BuiltinWind, WindSource};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -25,9 +24,7 @@ fn main() {
     let steps = args.get(1).copied().unwrap_or(20);
     let rounds = args.get(2).copied().unwrap_or(5);
     let plant = Arc::new(PlantConfig::default_config());
-    let wind = WindSource::Builtin(Arc::new(
-        BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).expect("wind"),
-    ));
+    let wind = plant.builtin_wind().expect("wind");
     let mut task = Task::load("no_ramp").expect("task");
     task.horizon_s = 1e6;
     let c = ControllerConfig::default_config();
@@ -56,28 +53,10 @@ fn main() {
             n,
             threads,
         );
-        let mut obs = vec![0.0f32; n * OBSERVATION_LEN];
-        let mut fin = obs.clone();
-        b.reset(0, &mut obs).expect("reset");
-        let (mut r, mut te, mut tr) = (vec![0.0; n], vec![false; n], vec![false; n]);
-        let (mut th, mut co, mut so) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
+        let mut out = StepBuffers::new(n);
+        b.reset(0, &mut out.obs).expect("reset");
         let actions = vec![0.0; 2 * n];
-        let mut step = || {
-            b.step(
-                &actions,
-                StepOut {
-                    obs: &mut obs,
-                    reward: &mut r,
-                    terminated: &mut te,
-                    truncated: &mut tr,
-                    throttle_pct: &mut th,
-                    cost: &mut co,
-                    soared: &mut so,
-                    final_obs: &mut fin,
-                },
-            )
-            .expect("step")
-        };
+        let mut step = || b.step(&actions, out.step_out()).expect("step");
         step();
         rate(
             &mut || {

@@ -48,18 +48,60 @@ struct Slot {
     needs_reset: bool,
 }
 
-pub struct Batch {
+/// What a new episode of the batch is made from.
+struct EpisodeMaker {
     task: Task,
     plant: Arc<PlantConfig>,
     controller: ControllerConfig,
     wind: WindSource,
     turbulence: bool,
+}
+
+impl EpisodeMaker {
+    fn episode(&self, seed: u64) -> Result<Box<Episode>, FlightError> {
+        Episode::new(
+            &self.task,
+            self.plant.clone(),
+            self.controller,
+            self.wind.clone(),
+            seed,
+            self.turbulence,
+        )
+        .map(Box::new)
+    }
+}
+
+pub struct Batch {
+    maker: EpisodeMaker,
     mode: ActionMode,
     autoreset: Autoreset,
     slots: Vec<Slot>,
-    threads: usize,
-    /// Worker threads kept for the batch's life (None: step on the caller's thread).
+    /// Worker threads kept for the batch's life (None: work on the caller's thread).
     pool: Option<rayon::ThreadPool>,
+}
+
+/// `f` of every item, in order, on the pool's threads if there is a pool (one item per task, so
+/// idle workers steal the rest and a thread the host slows down takes fewer), else here.
+fn map_all<T: Send, R: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    items: Vec<T>,
+    f: impl Fn(T) -> Result<R, FlightError> + Sync + Send,
+) -> Result<Vec<R>, FlightError> {
+    match pool {
+        Some(pool) => {
+            use rayon::prelude::*;
+            pool.install(|| {
+                items
+                    .into_par_iter()
+                    .with_max_len(1)
+                    .map(f)
+                    .collect::<Vec<_>>()
+            })
+            .into_iter()
+            .collect()
+        }
+        None => items.into_iter().map(f).collect(),
+    }
 }
 
 /// Per-env outputs of one batch step.
@@ -75,6 +117,47 @@ pub struct StepOut<'a> {
     /// The last observation of each env (n x 21): equal to `obs` unless an episode ended and was
     /// reset in the same step.
     pub final_obs: &'a mut [f32],
+}
+
+/// Owned outputs for `n` envs, for Rust callers of [`Batch::step`] (Python passes numpy arrays).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepBuffers {
+    pub obs: Vec<f32>,
+    pub reward: Vec<f64>,
+    pub terminated: Vec<bool>,
+    pub truncated: Vec<bool>,
+    pub throttle_pct: Vec<f64>,
+    pub cost: Vec<f64>,
+    pub soared: Vec<bool>,
+    pub final_obs: Vec<f32>,
+}
+
+impl StepBuffers {
+    pub fn new(n: usize) -> Self {
+        Self {
+            obs: vec![0.0; n * OBSERVATION_LEN],
+            reward: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            throttle_pct: vec![0.0; n],
+            cost: vec![0.0; n],
+            soared: vec![false; n],
+            final_obs: vec![0.0; n * OBSERVATION_LEN],
+        }
+    }
+
+    pub fn step_out(&mut self) -> StepOut<'_> {
+        StepOut {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            throttle_pct: &mut self.throttle_pct,
+            cost: &mut self.cost,
+            soared: &mut self.soared,
+            final_obs: &mut self.final_obs,
+        }
+    }
 }
 
 impl Batch {
@@ -97,15 +180,16 @@ impl Batch {
             })
             .collect();
         Self {
-            task,
-            plant,
-            controller,
-            wind,
-            turbulence,
+            maker: EpisodeMaker {
+                task,
+                plant,
+                controller,
+                wind,
+                turbulence,
+            },
             mode,
             autoreset: Autoreset::NextStep,
             slots,
-            threads: threads.max(1),
             pool: (threads > 1).then(|| {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
@@ -132,62 +216,28 @@ impl Batch {
         self.slots.is_empty()
     }
 
-    fn new_episode(&self, seed: u64) -> Result<Episode, FlightError> {
-        Episode::new(
-            &self.task,
-            self.plant.clone(),
-            self.controller,
-            self.wind.clone(),
-            seed,
-            self.turbulence,
-        )
-    }
-
     /// Reset every env: env i starts the episode of seed `seed + i` (as a single env reset with
-    /// that seed would), and draws its later episodes' seeds from it.
+    /// that seed would), and draws its later episodes' seeds from it. All or nothing: if one
+    /// episode cannot start, no env changes.
     pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), FlightError> {
-        let n = self.slots.len();
-        let episodes = self.parallel(|b, i| b.new_episode(seed.wrapping_add(i as u64)), n)?;
-        for (i, (slot, e)) in self.slots.iter_mut().zip(episodes).enumerate() {
-            obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].copy_from_slice(&e.observation());
-            slot.episode = Some(Box::new(e));
-            slot.seeds = Xoshiro256PlusPlus::seed_from_u64(
-                seed.wrapping_add(i as u64) ^ 0xA5A5_5A5A_F00D_CAFE,
-            );
+        let seeds: Vec<u64> = (0..self.slots.len() as u64)
+            .map(|i| seed.wrapping_add(i))
+            .collect();
+        let maker = &self.maker;
+        let episodes = map_all(self.pool.as_ref(), seeds.clone(), |s| maker.episode(s))?;
+        for (((slot, e), s), row) in self
+            .slots
+            .iter_mut()
+            .zip(episodes)
+            .zip(seeds)
+            .zip(obs.chunks_mut(OBSERVATION_LEN))
+        {
+            row.copy_from_slice(&e.observation());
+            slot.episode = Some(e);
+            slot.seeds = Xoshiro256PlusPlus::seed_from_u64(s ^ 0xA5A5_5A5A_F00D_CAFE);
             slot.needs_reset = false;
         }
         Ok(())
-    }
-
-    /// Run `f` for every env index on up to `threads` threads; results in index order.
-    fn parallel<T: Send>(
-        &self,
-        f: impl Fn(&Self, usize) -> Result<T, FlightError> + Sync,
-        n: usize,
-    ) -> Result<Vec<T>, FlightError> {
-        let threads = self.threads.min(n).max(1);
-        let chunk = n.div_ceil(threads);
-        let results: Vec<Result<Vec<T>, FlightError>> = std::thread::scope(|sc| {
-            let handles: Vec<_> = (0..threads)
-                .map(|t| {
-                    let f = &f;
-                    sc.spawn(move || {
-                        ((t * chunk)..((t + 1) * chunk).min(n))
-                            .map(|i| f(self, i))
-                            .collect()
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("batch worker"))
-                .collect()
-        });
-        let mut out = Vec::with_capacity(n);
-        for r in results {
-            out.extend(r?);
-        }
-        Ok(out)
     }
 
     /// Step every env with `actions` (n x 2, in the action mode's units). Envs that ended on the
@@ -213,14 +263,7 @@ impl Batch {
             .map(|s| s.needs_reset.then(|| s.seeds.next_u64()))
             .collect();
         let (mode, same_step) = (self.mode, self.autoreset == Autoreset::SameStep);
-        let threads = self.threads.min(n).max(1);
-        let (task, plant, controller, wind, turbulence) = (
-            &self.task,
-            &self.plant,
-            self.controller,
-            &self.wind,
-            self.turbulence,
-        );
+        let maker = &self.maker;
         let StepOut {
             obs,
             reward,
@@ -261,21 +304,11 @@ impl Batch {
             )
             .collect();
         let run = |w: EnvStep<'_>| -> Result<(), FlightError> {
-            let new_episode = |seed| {
-                Episode::new(
-                    task,
-                    plant.clone(),
-                    controller,
-                    wind.clone(),
-                    seed,
-                    turbulence,
-                )
-            };
             if let Some(seed) = reset_seeds[w.i] {
-                let e = new_episode(seed)?;
+                let e = maker.episode(seed)?;
                 w.obs.copy_from_slice(&e.observation());
                 w.fin.copy_from_slice(w.obs);
-                w.slot.episode = Some(Box::new(e));
+                w.slot.episode = Some(e);
                 w.slot.needs_reset = false;
                 (*w.reward, *w.term, *w.trunc, *w.thr, *w.cost, *w.soared) =
                     (0.0, false, false, 0.0, 0.0, false);
@@ -291,31 +324,16 @@ impl Batch {
             w.obs.copy_from_slice(&e.observation());
             w.fin.copy_from_slice(w.obs);
             if same_step && w.slot.needs_reset {
-                let e = new_episode(w.slot.seeds.next_u64())?;
+                let e = maker.episode(w.slot.seeds.next_u64())?;
                 w.obs.copy_from_slice(&e.observation());
-                w.slot.episode = Some(Box::new(e));
+                w.slot.episode = Some(e);
                 w.slot.needs_reset = false;
             }
             (*w.reward, *w.term, *w.trunc) = (d.reward, d.terminated, d.truncated);
             (*w.thr, *w.cost, *w.soared) = (d.terms.throttle_pct, d.cost, d.soared);
             Ok(())
         };
-        match (&self.pool, threads) {
-            (Some(pool), t) if t > 1 => {
-                use rayon::prelude::*;
-                // One env per task: idle workers steal the rest, so a thread the host slows
-                // down takes fewer envs.
-                pool.install(|| {
-                    work.into_par_iter()
-                        .with_max_len(1)
-                        .map(run)
-                        .collect::<Vec<_>>()
-                })
-                .into_iter()
-                .collect()
-            }
-            _ => work.into_iter().try_for_each(run),
-        }
+        map_all(self.pool.as_ref(), work, run).map(|_| ())
     }
 
     /// Env i's episode (None before the first reset).
@@ -327,14 +345,11 @@ impl Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aosoar_wind::BuiltinWind;
 
     #[test]
     fn env_i_of_a_batch_seeded_s_is_a_single_episode_seeded_s_plus_i() {
         let plant = Arc::new(PlantConfig::default_config());
-        let wind = WindSource::Builtin(Arc::new(
-            BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
-        ));
+        let wind = plant.builtin_wind().unwrap();
         let mut task = Task::load("default").unwrap();
         task.decision_period_s = 1.0;
         let c = ControllerConfig::default_config();
@@ -349,31 +364,11 @@ mod tests {
             n,
             2,
         );
-        let mut obs = vec![0.0f32; n * OBSERVATION_LEN];
-        b.reset(10, &mut obs).unwrap();
-        let (mut r, mut te, mut tr, mut th, mut co, mut so) = (
-            vec![0.0; n],
-            vec![false; n],
-            vec![false; n],
-            vec![0.0; n],
-            vec![0.0; n],
-            vec![false; n],
-        );
+        let mut out = StepBuffers::new(n);
+        b.reset(10, &mut out.obs).unwrap();
         let actions = vec![0.5, -0.2, 0.0, 0.0, -0.5, 0.3];
-        b.step(
-            &actions,
-            StepOut {
-                obs: &mut obs,
-                reward: &mut r,
-                terminated: &mut te,
-                truncated: &mut tr,
-                throttle_pct: &mut th,
-                cost: &mut co,
-                soared: &mut so,
-                final_obs: &mut vec![0.0f32; n * OBSERVATION_LEN],
-            },
-        )
-        .unwrap();
+        b.step(&actions, out.step_out()).unwrap();
+        let (obs, r) = (&out.obs, &out.reward);
         for i in 0..n {
             let mut e =
                 Episode::new(&task, plant.clone(), c, wind.clone(), 10 + i as u64, true).unwrap();
@@ -397,9 +392,7 @@ mod tests {
     #[test]
     fn same_step_autoreset_is_next_step_autoreset_folded_into_one_step() {
         let plant = Arc::new(PlantConfig::default_config());
-        let wind = WindSource::Builtin(Arc::new(
-            BuiltinWind::new(plant.tunnel.clone(), plant.wind.clone()).unwrap(),
-        ));
+        let wind = plant.builtin_wind().unwrap();
         let mut task = Task::load("no_ramp").unwrap();
         task.decision_period_s = 0.5;
         task.horizon_s = 1.0;
@@ -416,38 +409,22 @@ mod tests {
                 2,
             );
             b.set_autoreset(autoreset);
-            let mut obs = vec![0.0f32; n * OBSERVATION_LEN];
-            b.reset(3, &mut obs).unwrap();
+            let mut out = StepBuffers::new(n);
+            b.reset(3, &mut out.obs).unwrap();
             let mut trace = vec![];
             for _ in 0..steps {
-                let mut fin = vec![0.0f32; n * OBSERVATION_LEN];
-                let (mut r, mut te, mut tr) = (vec![0.0; n], vec![false; n], vec![false; n]);
-                let (mut th, mut co, mut so) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
-                b.step(
-                    &[0.1, 0.0, 0.0, -0.1],
-                    StepOut {
-                        obs: &mut obs,
-                        reward: &mut r,
-                        terminated: &mut te,
-                        truncated: &mut tr,
-                        throttle_pct: &mut th,
-                        cost: &mut co,
-                        soared: &mut so,
-                        final_obs: &mut fin,
-                    },
-                )
-                .unwrap();
-                trace.push((obs.clone(), fin, r, tr));
+                b.step(&[0.1, 0.0, 0.0, -0.1], out.step_out()).unwrap();
+                trace.push(out.clone());
             }
             trace
         };
         let next = run(Autoreset::NextStep, 3);
         let same = run(Autoreset::SameStep, 2);
         // Step 2 truncates (horizon 1 s): same-step returns next-step's step 3 observation.
-        assert!(next[1].3.iter().all(|&t| t) && same[1].3.iter().all(|&t| t));
-        assert_eq!(same[1].1, next[1].0);
-        assert_eq!(same[1].0, next[2].0);
-        assert_eq!(same[1].2, next[1].2);
-        assert_eq!(same[0].0, next[0].0);
+        assert!(next[1].truncated.iter().all(|&t| t) && same[1].truncated.iter().all(|&t| t));
+        assert_eq!(same[1].final_obs, next[1].obs);
+        assert_eq!(same[1].obs, next[2].obs);
+        assert_eq!(same[1].reward, next[1].reward);
+        assert_eq!(same[0].obs, next[0].obs);
     }
 }
