@@ -85,41 +85,24 @@ def fly_episode(policy: str, task: str, seed: int, policy_cache: dict | None = N
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401
+    from aosoar_env.flightlog import FlightLog
     from baselines.policies import make_policy
 
-    env = gym.make("AOSoar-v0", task=task).unwrapped
+    env = FlightLog(gym.make("AOSoar-v0", task=task).unwrapped, per="decision")
     obs, info = env.reset(seed=seed)
     if policy in ("ppo", "sac") and policy_cache is not None:
         agent = policy_cache.setdefault(policy, make_policy(policy, env, seed=seed))
     else:
         agent = make_policy(policy, env, seed=seed)
-    rows = []
-    first = True
-    termination = None
-    while True:
+    first, done = True, False
+    while not done:
         action, _ = agent.predict(obs, episode_start=np.array([first]), deterministic=True)
         first = False
-        obs, reward, terminated, truncated, info = env.step(action)
-        x, _, z = info["position"]
-        rows.append(
-            (
-                info["time"], x, z, info["setpoint"][0], info["setpoint"][2], info["cost"],
-                info["throttle_pct"], info["abs_xdot"], info["abs_zdot"], info["abs_pitch_rate"],
-                info["airspeed"], info["jet_speed"], info["slope_deg"], float(info["soared"]),
-                reward,
-            )
-        )  # fmt: skip
-        if terminated or truncated:
-            termination = info["termination"]
-            break
+        obs, _, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
     env.close()
-    names = (
-        "time", "x", "z", "setpoint_x", "setpoint_z", "cost", "throttle_pct", "abs_xdot",
-        "abs_zdot", "abs_pitch_rate", "airspeed", "jet_speed", "slope_deg", "soared", "reward",
-    )  # fmt: skip
-    data = np.array(rows, dtype=np.float64)
-    log = {n: data[:, k] for k, n in enumerate(names)}
-    return {"log": log, "termination": termination, "crashed": termination is not None}
+    termination = info["termination"]
+    return {"log": env.columns, "termination": termination, "crashed": termination is not None}
 
 
 def episode_metrics(log: dict, termination: str | None) -> dict:
