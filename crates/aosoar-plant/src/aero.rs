@@ -89,8 +89,9 @@ pub fn airframe_wrench(
         };
     }
     let qbar_s = 0.5 * rho * airspeed * airspeed * g.wing_area_m2;
-    let half_span_over_v = g.span_m / (2.0 * airspeed);
-    let half_chord_over_v = g.mean_chord_m / (2.0 * airspeed);
+    let half_over_v = 0.5 / airspeed;
+    let half_span_over_v = g.span_m * half_over_v;
+    let half_chord_over_v = g.mean_chord_m * half_over_v;
     let (p_hat, q_hat, r_hat) = (
         omega_air_b.x * half_span_over_v,
         omega_air_b.y * half_chord_over_v,
@@ -101,7 +102,8 @@ pub fn airframe_wrench(
 
     let cl_extra = c.cl_q * q_hat + c.cl_de_per_rad * s.elevator + c.cl_flap_per_rad * flap;
     // sin and cos of alpha straight from the velocity's x-z components (no trigonometry).
-    let uw = v_air_b.x.hypot(v_air_b.z);
+    // (sqrt, not hypot: airspeeds are far from overflow, and hypot's care costs ~10 ns.)
+    let uw = (v_air_b.x * v_air_b.x + v_air_b.z * v_air_b.z).sqrt();
     let (sa, ca) = if uw > 0.0 {
         (v_air_b.z / uw, v_air_b.x / uw)
     } else {

@@ -81,8 +81,11 @@ pub struct Plant {
 /// sec. 7.4): p = dw/dy, q = -dw/dx, r = dv/dx of the wind's body-axis components.
 fn air_rotation_b(gradient_t: &[[f64; 3]; 3], r_tb: &Matrix3<f64>) -> Vector3<f64> {
     let g_t = Matrix3::from_fn(|i, j| gradient_t[i][j]);
-    let g_b = r_tb.transpose() * g_t * r_tb;
-    Vector3::new(g_b[(2, 1)], -g_b[(2, 0)], g_b[(1, 0)])
+    // Only three entries of G_b = R^T G_t R are needed: G_b[i][j] = r_i . (G_t r_j), r_k the
+    // columns of R (body axes in the tunnel frame).
+    let (r0, r1, r2) = (r_tb.column(0), r_tb.column(1), r_tb.column(2));
+    let (g_r0, g_r1) = (g_t * r0, g_t * r1);
+    Vector3::new(r2.dot(&g_r1), -r2.dot(&g_r0), r1.dot(&g_r0))
 }
 
 impl Plant {
@@ -186,8 +189,7 @@ impl Plant {
     fn sample_wind(&mut self) -> AirAtAircraft {
         let p = self.state.position_t;
         let pos = [p.x, p.y, p.z];
-        let mean = self.wind.mean(pos);
-        let ti = self.wind.turbulence_intensity(pos);
+        let (mean, ti) = self.wind.mean_and_intensity(pos);
         let mean_t = Vector3::from(mean.velocity);
         let r_tb = self.state.rotation_tb();
         let mut rotation_b = air_rotation_b(&mean.gradient, &r_tb);
@@ -383,4 +385,32 @@ pub fn hover_start(
             throttle,
         },
     }
+}
+
+/// Held in place by the trim for the local mean wind at `position_t`: the start and the constant
+/// command of a hover (benchmarks, open-loop tests). The throttle is what the trim needs there,
+/// clamped to 0..1; the wind sampler must be set to the conditions of interest.
+pub fn trimmed_hover(
+    cfg: &PlantConfig,
+    wind: &WindSampler,
+    position_t: Vector3<f64>,
+) -> Result<(InitialState, ActuatorCommand), crate::trim::TrimError> {
+    let p = position_t;
+    let v = wind.mean([p.x, p.y, p.z]).velocity;
+    let speed = (v[0] * v[0] + v[2] * v[2]).sqrt();
+    // The air comes from upstream (-u) and rises (w): the air-relative path angle is atan2(-w, -u).
+    let gamma = (-v[2]).atan2(-v[0]);
+    let t = crate::trim::powered(cfg, speed, gamma)?;
+    let throttle = t.throttle.clamp(0.0, 1.0);
+    let command = ActuatorCommand {
+        surfaces: crate::aero::Surfaces {
+            elevator: t.elevator_rad,
+            ..Default::default()
+        },
+        throttle,
+    };
+    Ok((
+        hover_start(position_t, t.pitch_rad, t.elevator_rad, throttle),
+        command,
+    ))
 }

@@ -18,7 +18,24 @@ pub fn windmill_onset(p: &PropulsionParams, airspeed_mps: f64) -> f64 {
     } else if x < -10.0 {
         0.0
     } else {
-        0.5 * (1.0 + x.tanh())
+        // 0.5 (1 + tanh x) as the logistic 1 / (1 + e^{-2x}): the same step, one `exp` instead
+        // of a `tanh` (half the time).
+        1.0 / (1.0 + (-2.0 * x).exp())
+    }
+}
+
+/// `x^e` for x >= 0, with the small integer exponents the configs use taken without `powf`
+/// (a libm call of ~20 ns, on the plant's hot path four times a tick).
+#[inline]
+fn pow(x: f64, e: f64) -> f64 {
+    if e == 1.0 {
+        x
+    } else if e == 2.0 {
+        x * x
+    } else if e == 3.0 {
+        x * x * x
+    } else {
+        x.powf(e)
     }
 }
 
@@ -56,9 +73,10 @@ pub fn propeller(
     if onset > 0.0 && v > 0.0 {
         let n_zero_thrust = v / (p.j_zero_thrust * d);
         let speed = (n / n_zero_thrust).min(1.0);
-        let left = (1.0 - speed.powf(p.windmill_unload_speed_exponent))
-            .max(0.0)
-            .powf(p.windmill_unload_exponent);
+        let left = pow(
+            (1.0 - pow(speed, p.windmill_unload_speed_exponent)).max(0.0),
+            p.windmill_unload_exponent,
+        );
         let disk_area = std::f64::consts::PI * d * d / 4.0;
         thrust -= onset * 0.5 * rho * v * v * disk_area * p.cd_windmill * left;
     }

@@ -4,7 +4,7 @@
 //! Every random stream comes from the flight's seed.
 
 use crate::config::SensorParams;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -105,8 +105,12 @@ impl Sensors {
             let pos = truth.position_t + self.gauss3(p.mocap_noise_m);
             // Attitude noise: a small rotation whose angle per axis is ~ position noise / 0.1 m
             // marker baseline (an OptiTrack rigid body of ~10 cm).
+            // The rotation by the small vector `tilt` (~0.01 rad) as the normalised quaternion
+            // (1, tilt/2): its angle is off by tilt^2/12 relative (1e-5), and it needs no sin/cos.
             let tilt = self.gauss3(p.mocap_noise_m / 0.1);
-            let att = truth.attitude_nb * UnitQuaternion::from_scaled_axis(tilt);
+            let half = 0.5 * tilt;
+            let att = truth.attitude_nb
+                * UnitQuaternion::from_quaternion(Quaternion::new(1.0, half.x, half.y, half.z));
             self.in_flight.push_back((truth.time_s, pos, att));
             self.next_capture_s += 1.0 / p.mocap_rate_hz;
             if self.next_capture_s < truth.time_s {

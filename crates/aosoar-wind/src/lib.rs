@@ -257,7 +257,20 @@ impl WindSampler {
     #[inline]
     pub fn mean(&self, pos: [f64; 3]) -> WindSample {
         let l = self.local(pos[0], pos[2]);
-        let (f, fx, fy) = self.side.factor(pos[0], pos[1]);
+        let side = self.side.factor(pos[0], pos[1]);
+        self.scaled(&l, side)
+    }
+
+    /// `mean` and `turbulence_intensity` at one point from one grid lookup (the plant's tick).
+    #[inline]
+    pub fn mean_and_intensity(&self, pos: [f64; 3]) -> (WindSample, f64) {
+        let l = self.local(pos[0], pos[2]);
+        let side = self.side.factor(pos[0], pos[1]);
+        (self.scaled(&l, side), self.intensity(&l, side.0))
+    }
+
+    #[inline]
+    fn scaled(&self, l: &Local, (f, fx, fy): (f64, f64, f64)) -> WindSample {
         let u = self.jet_speed;
         let (vu, vw) = (l.vel[0] * u, l.vel[1] * u);
         WindSample {
@@ -282,6 +295,12 @@ impl WindSampler {
     pub fn turbulence_intensity(&self, pos: [f64; 3]) -> f64 {
         let l = self.local(pos[0], pos[2]);
         let (f, _, _) = self.side.factor(pos[0], pos[1]);
+        self.intensity(&l, f)
+    }
+
+    #[inline]
+    fn intensity(&self, l: &Local, side_factor: f64) -> f64 {
+        let f = side_factor;
         l.ti.max(self.side.ti_mixing * 4.0 * f * (1.0 - f))
     }
 
