@@ -161,3 +161,37 @@ def test_any_finite_action_is_clipped_and_keeps_the_setpoint_in_the_search_regio
     assert x0 - 1e-9 <= x <= x1 + 1e-9 and z0 - 1e-9 <= z <= z1 + 1e-9
     if term or trunc:
         env.reset(seed=0)
+
+
+def test_config_folder_controller_is_flown(tmp_path):
+    """A config folder's controller.toml replaces the built-in one (env and vector env alike);
+    an invalid value in it names the file and the key."""
+    import pathlib
+    import shutil
+
+    repo_configs = pathlib.Path(__file__).resolve().parents[1] / "configs"
+    shutil.copy(repo_configs / "controller.toml", tmp_path / "controller.toml")
+
+    def first_position(config):
+        env = gym.make("AOSoar-v0", task="default", config=config)
+        env.reset(seed=3)
+        obs, _, _, _, _ = env.step(np.array([1.0, 0.0], dtype=np.float32))
+        env.close()
+        return obs
+
+    same = first_position(tmp_path)
+    assert np.array_equal(same, first_position(None)), "an unchanged copy flies the same"
+    text = (tmp_path / "controller.toml").read_text()
+    slow = text.replace("pos_gain_horizontal = 1.0", "pos_gain_horizontal = 0.2")
+    assert slow != text
+    (tmp_path / "controller.toml").write_text(slow)
+    moved = first_position(tmp_path)
+    assert not np.array_equal(moved, same), "the folder's gains are the ones flown"
+    vec = gym.make_vec("AOSoar-v0", num_envs=1, task="default", config=tmp_path)
+    vec.reset(seed=3)
+    vobs, _, _, _, _ = vec.step(np.array([[1.0, 0.0]], dtype=np.float32))
+    vec.close()
+    assert np.array_equal(vobs[0], moved)
+    (tmp_path / "controller.toml").write_text(text.replace("rate_hz = 500.0", "rate_hz = -5.0"))
+    with pytest.raises(ValueError, match=r"controller\.toml.*loop\.rate_hz|loop\.rate_hz.*controller\.toml"):
+        gym.make("AOSoar-v0", task="default", config=tmp_path)

@@ -21,6 +21,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// Configuration, wind source and glide polar for one configuration folder (None = built in).
 struct Context {
     config: Arc<PlantConfig>,
+    /// The folder's `controller.toml`, else the built-in one.
+    controller: aosoar_autopilot::ControllerConfig,
     builtin: WindSource,
     polar: GlidePolar,
     gridded: Mutex<HashMap<(PathBuf, u64), WindSource>>,
@@ -41,6 +43,7 @@ fn context_key(config_dir: &Option<PathBuf>) -> ContextKey {
             "tunnel.toml",
             "wind.toml",
             "simulation.toml",
+            "controller.toml",
         ]
         .iter()
         .map(|f| {
@@ -73,10 +76,17 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
         }
     };
     let config = Arc::new(PlantConfig::load(&paths).map_err(value_error)?);
+    let controller = match config_dir.as_ref().map(|d| d.join("controller.toml")) {
+        Some(path) if path.exists() => {
+            aosoar_autopilot::ControllerConfig::load(&path).map_err(value_error)?
+        }
+        _ => aosoar_autopilot::ControllerConfig::default_config(),
+    };
     let builtin = config.builtin_wind().map_err(value_error)?;
     let polar = GlidePolar::standard(&config);
     let ctx = Arc::new(Context {
         config,
+        controller,
         builtin,
         polar,
         gridded: Mutex::new(HashMap::new()),
@@ -441,7 +451,7 @@ fn fly<'py>(
     let ctx = context(config)?;
     let setup = Setup {
         plant: ctx.config.clone(),
-        controller: aosoar_autopilot::ControllerConfig::default_config(),
+        controller: ctx.controller.clone(),
         wind: ctx.builtin.clone(),
         jet_speed_mps: Schedule::constant(wind_speed),
         slope_deg: Schedule::constant(slope_deg),
@@ -599,7 +609,7 @@ impl EnvCore {
                 aosoar_flight::Episode::new(
                     task,
                     ctx.config.clone(),
-                    aosoar_autopilot::ControllerConfig::default_config(),
+                    ctx.controller.clone(),
                     ctx.builtin.clone(),
                     seed,
                     turbulence,
@@ -787,7 +797,7 @@ impl VecEnvCore {
         let mut batch = aosoar_flight::batch::Batch::new(
             task,
             ctx.config.clone(),
-            aosoar_autopilot::ControllerConfig::default_config(),
+            ctx.controller.clone(),
             ctx.builtin.clone(),
             turbulence,
             mode,
