@@ -45,6 +45,13 @@ FIELDS = (
 )  # fmt: skip
 
 
+def task_label(task: str) -> str:
+    """A task's name as a file-name part: a TOML path (``--task my/tasks/gusty.toml``) by its stem."""
+    if task.endswith(".toml") or os.sep in task:
+        return os.path.splitext(os.path.basename(task))[0]
+    return task
+
+
 def parse_seeds(text: str) -> list[int]:
     """``"0-9"``, ``"3"``, ``"100,101,105-107"`` -> a list of seeds."""
     seeds: list[int] = []
@@ -381,7 +388,7 @@ def run(
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write(summarize(rows))
     for (policy, task), log in sorted(logs.items()):
-        write_figures(log, out, f"{policy}_{task}_seed{figure_seed}")
+        write_figures(log, out, f"{policy}_{task_label(task)}_seed{figure_seed}")
     if progress:
         print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s -> {out}")
     return rows
