@@ -166,3 +166,11 @@ def test_aosearch_moves_are_one_of_its_steps_or_a_stay(costs, seed):
         else:
             size = CFG.step_size(cost)
             assert any(np.allclose(move, size * d) for d in DIRECTIONS), (cost, move)
+
+
+def test_task_label_names_figures_of_a_task_file():
+    from baselines.benchmark import task_label
+
+    assert task_label("wind_sweep") == "wind_sweep"
+    assert task_label("/tmp/my tasks/gusty.toml") == "gusty"
+    assert task_label("gusty.toml") == "gusty"
