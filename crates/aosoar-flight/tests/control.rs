@@ -249,6 +249,42 @@ fn conditions_change_in_flight() {
     assert!(during > before + 1.0);
 }
 
+/// Below the band the updraft exceeds the sink: at zero throttle the surplus must go into
+/// climbing back to the band. Held there (the setpoint 10 and 20 cm under the band, 0.5 and 1.0 m
+/// ahead of the edge, at the slopes of the band's lowest and highest), the aircraft must not turn
+/// it into ground speed towards the nozzle, 0.9-1.4 m upstream (with the reference's `Wv = I` it
+/// did: 4 of these 8 crashed there, the others ran 0.4-0.9 m upstream; with the outer loop's
+/// `Wv = (1, 1, 0.5)` it climbs and stays within 0.5 m; docs/control.md). 60 s: the surplus is spent
+/// within ~10 s, then it holds.
+#[test]
+fn surplus_below_the_band_is_climbed_not_run_upstream() {
+    for slope in [23.2, 25.2] {
+        for ahead in [0.5, 1.0] {
+            let band = equilibrium(8.5, slope, ahead);
+            for below in [0.1, 0.2] {
+                let sp = [band[0], 0.0, band[2] - below];
+                let mut f = Flight::new(
+                    setup(Schedule::constant(8.5), Schedule::constant(slope), true),
+                    sp,
+                    11,
+                )
+                .unwrap();
+                let mut max_dx = f64::MIN;
+                let end = f
+                    .run(60.0, |f| {
+                        max_dx = max_dx.max(f.sample().position_m[0] - sp[0])
+                    })
+                    .unwrap();
+                println!(
+                    "slope {slope}, {ahead} m ahead, {below} m under the band: end {end:?}, \
+                     furthest upstream {max_dx:+.2} m"
+                );
+                assert_eq!(end, None, "slope {slope}, {ahead} m ahead, {below} m under");
+            }
+        }
+    }
+}
+
 /// Issue #3: 30 minutes at the standby position with turbulence at the tunnel's levels, no crash
 /// and no NaN, for 20 seeds (run on all cores).
 #[test]
