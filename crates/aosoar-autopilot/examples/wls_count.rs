@@ -1,0 +1,239 @@
+//! Fixed workload for instruction counting of `wls_alloc` (noise-free, unlike wall-clock timing
+//! on a shared host). One scenario per run, each solved warm-started along a smooth trajectory as
+//! in the 500 Hz loop:
+//!
+//! - `outer`: the outer loop's 3 x 3 problem (the bench's standby point, free);
+//! - `saturated`: the same with thrust saturated at its lower bound;
+//! - `inner`: a 3 x 4 inner-loop problem (roll, pitch, yaw acceleration against elevator, left
+//!   and right aileron, rudder at 12 m/s; Wv = I, Wu = I, gamma = 1e6; increments of at most
+//!   0.35 rad clipped to the 25 deg throws), with demands that now and then saturate a surface;
+//! - `published`: the published 4 x 6 case (as in the bench), cold (6 iterations), scaled a
+//!   little differently at every call.
+//!
+//! ```text
+//! CARGO_TARGET_DIR=/work/wt-wls/target cargo build --release -p aosoar-autopilot --example wls_count
+//! valgrind --tool=callgrind --callgrind-out-file=cg.out target/release/examples/wls_count inner
+//! callgrind_annotate --inclusive=yes cg.out | grep wls_alloc
+//! ```
+//!
+//! Prints the number of calls, the mean iterations and a checksum of the solutions' bits (to
+//! check that a change to the solver leaves its results bit-identical).
+
+use aosoar_autopilot::allocation::{WlsProblem, WlsSettings, wls_alloc};
+use std::hint::black_box;
+
+const THRUST_MAX_CMD: f64 = 9600.0;
+const THRUST_MAX_ACCEL: f64 = 14.0;
+/// Ticks per scenario (two periods of the 256-tick demand).
+const TICKS: usize = 512;
+
+struct Outer {
+    g: [f64; 9],
+    u_min: [f64; 3],
+    u_max: [f64; 3],
+    u_pref: [f64; 3],
+}
+
+/// As in `benches/wls.rs`.
+fn outer(phi: f64, theta: f64, psi: f64, thrust_cmd: f64) -> Outer {
+    let (sp, cp) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (ss, cs) = psi.sin_cos();
+    let k = THRUST_MAX_ACCEL / THRUST_MAX_CMD;
+    let t = k * thrust_cmd;
+    #[rustfmt::skip]
+    let g = [
+        -t * (-sp * st * cs + cp * ss), -t * cp * ct * cs, -k * (cp * st * cs + sp * ss),
+        -t * (-sp * st * ss - cp * cs), -t * cp * ct * ss, -k * (cp * st * ss - sp * cs),
+        t * sp * ct,                    t * cp * st,       -k * cp * ct,
+    ];
+    let max_bank = 0.78;
+    let (pitch_min, pitch_max) = (-1.2, 0.4);
+    Outer {
+        g,
+        u_min: [-max_bank - phi, pitch_min - theta, -thrust_cmd],
+        u_max: [
+            max_bank - phi,
+            pitch_max - theta,
+            THRUST_MAX_CMD - thrust_cmd,
+        ],
+        u_pref: [-phi, -theta, -thrust_cmd - 1.0],
+    }
+}
+
+fn demand(k: usize, scale: f64, down_offset: f64) -> [f64; 3] {
+    let t = (k % 256) as f64 * std::f64::consts::TAU / 256.0;
+    [
+        scale * t.sin(),
+        0.5 * scale * (2.0 * t).cos(),
+        down_offset + 0.3 * scale * (3.0 * t).sin(),
+    ]
+}
+
+struct Tally {
+    calls: usize,
+    iterations: usize,
+    saturated: usize,
+    checksum: u64,
+}
+
+impl Tally {
+    fn add(&mut self, s: &aosoar_autopilot::allocation::WlsSolution) {
+        assert!(s.converged);
+        self.calls += 1;
+        self.iterations += s.iterations;
+        for (x, sat) in s.u().iter().zip(s.saturation()) {
+            self.checksum = self.checksum.rotate_left(7) ^ x.to_bits();
+            self.checksum = self.checksum.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            if *sat != aosoar_autopilot::allocation::Saturation::Free {
+                self.saturated += 1;
+            }
+        }
+        self.checksum ^= s.cost.to_bits();
+    }
+}
+
+fn run_outer(scale: f64, down_offset: f64, t: &mut Tally) {
+    let settings = WlsSettings::default();
+    let o = outer(0.05, -0.2, 0.3, 0.38 * THRUST_MAX_CMD);
+    let (wv, wu) = ([1.0; 3], [1.0, 100.0, 1.0]);
+    let mut prev = [0.0; 3];
+    for k in 0..TICKS {
+        let v = demand(k, scale, down_offset);
+        let p = WlsProblem {
+            g: &o.g,
+            n_v: 3,
+            n_u: 3,
+            v: &v,
+            u_min: &o.u_min,
+            u_max: &o.u_max,
+            wv: &wv,
+            wu: &wu,
+            u_pref: &o.u_pref,
+            u_init: if k == 0 { None } else { Some(&prev) },
+        };
+        let s = wls_alloc(black_box(&p), &settings).unwrap();
+        prev.copy_from_slice(s.u());
+        t.add(&s);
+    }
+}
+
+fn run_inner(t: &mut Tally) {
+    let settings = WlsSettings::default();
+    // Effectiveness A + B V^2 at 12 m/s (configs/controller.toml).
+    let v2 = 12.0f64 * 12.0;
+    let roll = 2.72 + 0.561 * v2;
+    let pitch = -1.21 - 0.508 * v2;
+    let yaw = -0.026 - 0.1443 * v2;
+    #[rustfmt::skip]
+    let g = [
+        0.0,   0.5 * roll, -0.5 * roll, 0.0,
+        pitch, 0.0,        0.0,         0.0,
+        0.0,   0.0,        0.0,         yaw,
+    ];
+    let limit = 25f64.to_radians();
+    let max_step = 0.35;
+    let (wv, wu) = ([1.0; 3], [1.0; 4]);
+    let mut act = [0.0f64; 4];
+    let mut warm = [0.0f64; 4];
+    for k in 0..TICKS {
+        let s = (k % 256) as f64 * std::f64::consts::TAU / 256.0;
+        // Angular-acceleration error, rad/s^2: mostly modest, with a yaw demand beyond what
+        // the rudder can give around one phase (the rudder saturates).
+        let v = [
+            20.0 * s.sin(),
+            12.0 * (2.0 * s).cos(),
+            4.0 * (3.0 * s).sin()
+                + if (100..140).contains(&(k % 256)) {
+                    40.0
+                } else {
+                    0.0
+                },
+        ];
+        let mut u_min = [0.0; 4];
+        let mut u_max = [0.0; 4];
+        let mut u_pref = [0.0; 4];
+        for i in 0..4 {
+            u_pref[i] = -act[i];
+            u_min[i] = (-limit - act[i]).max(-max_step);
+            u_max[i] = (limit - act[i]).min(max_step);
+        }
+        let p = WlsProblem {
+            g: &g,
+            n_v: 3,
+            n_u: 4,
+            v: &v,
+            u_min: &u_min,
+            u_max: &u_max,
+            wv: &wv,
+            wu: &wu,
+            u_pref: &u_pref,
+            u_init: Some(&warm),
+        };
+        let sol = wls_alloc(black_box(&p), &settings).unwrap();
+        warm.copy_from_slice(sol.u());
+        // The servos follow the command with the 0.1-per-tick first-order filter.
+        for i in 0..4 {
+            let cmd = (act[i] + sol.u()[i]).clamp(-limit, limit);
+            act[i] += 0.1 * (cmd - act[i]);
+        }
+        t.add(&sol);
+    }
+}
+
+fn run_published(t: &mut Tally) {
+    let settings = WlsSettings::default();
+    let u_c = [4614.0, 4210.0, 4210.0, 4614.0, 4210.0, 4210.0];
+    let du_min: Vec<f64> = u_c.iter().map(|x| -x).collect();
+    let du_max: Vec<f64> = u_c.iter().map(|x| 9600.0 - x).collect();
+    #[rustfmt::skip]
+    let g = [
+        0.0, -0.015, 0.015, 0.0, -0.015, 0.015,
+        0.015, -0.01, -0.01, 0.015, -0.01, -0.01,
+        0.103, 0.103, 0.103, -0.103, -0.103, -0.103,
+        -0.0009, -0.0009, -0.0009, -0.0009, -0.0009, -0.0009,
+    ];
+    let wv = [100.0, 100.0, 1.0, 10.0];
+    let wu = [1.0; 6];
+    for k in 0..TICKS {
+        let f = 1.0 + 0.001 * (k % 64) as f64;
+        let v = [240.0 * f, -240.5658, 600.0 * f, 1.8532];
+        let p = WlsProblem {
+            g: &g,
+            n_v: 4,
+            n_u: 6,
+            v: &v,
+            u_min: &du_min,
+            u_max: &du_max,
+            wv: &wv,
+            wu: &wu,
+            u_pref: &du_min,
+            u_init: None,
+        };
+        t.add(&wls_alloc(black_box(&p), &settings).unwrap());
+    }
+}
+
+fn main() {
+    let scenario = std::env::args().nth(1).unwrap_or_else(|| "outer".into());
+    let mut t = Tally {
+        calls: 0,
+        iterations: 0,
+        saturated: 0,
+        checksum: 0,
+    };
+    match scenario.as_str() {
+        "outer" => run_outer(1.0, 0.0, &mut t),
+        "saturated" => run_outer(0.5, 8.0, &mut t),
+        "inner" => run_inner(&mut t),
+        "published" => run_published(&mut t),
+        other => panic!("unknown scenario {other:?} (outer, saturated, inner, published)"),
+    }
+    println!(
+        "{scenario}: {} calls, mean iterations {:.3}, saturated inputs per call {:.3}, checksum {:016x}",
+        t.calls,
+        t.iterations as f64 / t.calls as f64,
+        t.saturated as f64 / t.calls as f64,
+        t.checksum
+    );
+}
