@@ -173,9 +173,9 @@ fn run_inner(t: &mut Tally) {
         let sol = wls_alloc(black_box(&p), &settings).unwrap();
         warm.copy_from_slice(sol.u());
         // The servos follow the command with the 0.1-per-tick first-order filter.
-        for i in 0..4 {
-            let cmd = (act[i] + sol.u()[i]).clamp(-limit, limit);
-            act[i] += 0.1 * (cmd - act[i]);
+        for (a, du) in act.iter_mut().zip(sol.u()) {
+            let cmd = (*a + du).clamp(-limit, limit);
+            *a += 0.1 * (cmd - *a);
         }
         t.add(&sol);
     }

@@ -292,8 +292,11 @@ pub fn wls_alloc(
     problem: &WlsProblem<'_>,
     settings: &WlsSettings,
 ) -> Result<WlsSolution, WlsError> {
-    validate(problem, settings)?;
-    let scaled = Scaled::new(problem, settings.gamma)?;
+    check_shape(problem, settings)?;
+    // Filled in place (`load` also checks the values) rather than returned by value: moving the
+    // ~1 KiB struct out of a `Result` cost a copy per call.
+    let mut scaled = Scaled::zeroed(problem.n_v, problem.n_u);
+    scaled.load(problem, settings.gamma)?;
     scaled.solve(problem, settings.max_iter)
 }
 
@@ -335,7 +338,8 @@ fn check_weights(arg: &'static str, s: &[f64]) -> Result<(), WlsError> {
     }
 }
 
-fn validate(p: &WlsProblem<'_>, s: &WlsSettings) -> Result<(), WlsError> {
+/// Sizes, lengths and `gamma`: what must hold before the data can be read.
+fn check_shape(p: &WlsProblem<'_>, s: &WlsSettings) -> Result<(), WlsError> {
     if p.n_v > MAX_OBJECTIVES {
         return Err(WlsError::TooLarge {
             arg: "n_v",
@@ -363,6 +367,13 @@ fn validate(p: &WlsProblem<'_>, s: &WlsSettings) -> Result<(), WlsError> {
     if !(s.gamma.is_finite() && s.gamma > 0.0) {
         return Err(WlsError::InvalidGamma { value: s.gamma });
     }
+    Ok(())
+}
+
+/// The checks of the values, each argument in turn, in the order their errors take precedence:
+/// non-finite entries, inverted bounds, weights. Run only when the one-pass screen in
+/// [`Scaled::load`] has found something wrong, to name it.
+fn check_values(p: &WlsProblem<'_>) -> Result<(), WlsError> {
     check_finite("g", p.g)?;
     check_finite("v", p.v)?;
     check_finite("u_min", p.u_min)?;
@@ -402,12 +413,12 @@ fn sumsq(x: &[f64]) -> f64 {
     x.iter().map(|a| a * a).sum::<f64>()
 }
 
-/// Work space of the free subproblem: its solution, its residual (top rows; bottom rows by input)
-/// and the factorisation's matrix (zeroed once per call; each solve clears the block it uses).
+/// Work space of the free subproblem: its solution and its factorisation (zeroed once per call;
+/// each solve writes the block it uses).
 struct Work {
     x: [f64; MAX_INPUTS],
-    res_top: [f64; MAX_OBJECTIVES],
-    res_bot: [f64; MAX_INPUTS],
+    /// The right-hand side, `Q^T d` after the factorisation.
+    c: [f64; MAX_ROWS],
     /// Householder vectors below (and on) the diagonal, `R` above it, column-major.
     q: [[f64; MAX_ROWS]; MAX_INPUTS],
     taus: [f64; MAX_INPUTS],
@@ -428,7 +439,6 @@ struct Scaled {
     wu_up: [f64; MAX_INPUTS],
     lo: [f64; MAX_INPUTS],
     hi: [f64; MAX_INPUTS],
-    /// `||A_i||_2`, column norms of `A`.
     /// `||A_i||_2^2`, squared column norms of `A`.
     col_norm2: [f64; MAX_INPUTS],
 }
@@ -436,10 +446,8 @@ struct Scaled {
 // The numerical kernels index several arrays with one index; range loops read best there.
 #[allow(clippy::needless_range_loop)]
 impl Scaled {
-    fn new(p: &WlsProblem<'_>, gamma: f64) -> Result<Self, WlsError> {
-        let (n_v, n_u) = (p.n_v, p.n_u);
-        let sg = gamma.sqrt();
-        let mut s = Self {
+    fn zeroed(n_v: usize, n_u: usize) -> Self {
+        Self {
             n_v,
             n_u,
             a: [[0.0; MAX_INPUTS]; MAX_OBJECTIVES],
@@ -449,18 +457,70 @@ impl Scaled {
             lo: [0.0; MAX_INPUTS],
             hi: [0.0; MAX_INPUTS],
             col_norm2: [0.0; MAX_INPUTS],
-        };
+        }
+    }
+
+    /// Scales the data into `A`, `b` and the column norms, and checks it in the same pass: every
+    /// entry for finiteness (`x * 0` is `+-0` for finite `x`, NaN for NaN and infinities, so the
+    /// sum of these is zero only if all entries are finite; a few entries are added before the
+    /// multiplication, and should such a sum overflow, the screen fails and `check_values` just
+    /// finds nothing), the bounds for order and the weights for sign. Only if that screen fails
+    /// does [`check_values`] run, to name the first offender as checking the arguments one by
+    /// one would. Then the magnitude limits ([`MAX_MAGNITUDE`]).
+    fn load(&mut self, p: &WlsProblem<'_>, gamma: f64) -> Result<(), WlsError> {
+        let (n_v, n_u) = (self.n_v, self.n_u);
+        let sg = gamma.sqrt();
+        let mut screen = 0.0f64;
+        let mut ordered = true;
+        let mut w_min = f64::INFINITY;
+        let mut max_u = 0.0f64;
+        let mut max_wu = 0.0f64;
+        let mut max_wu_up = 0.0f64;
+        for i in 0..n_u {
+            let (lo, hi, w, up) = (p.u_min[i], p.u_max[i], p.wu[i], p.u_pref[i]);
+            screen += (lo + hi + w + up) * 0.0;
+            ordered &= lo <= hi;
+            w_min = w_min.min(w);
+            let wu_up = w * up;
+            self.wu[i] = w;
+            self.wu_up[i] = wu_up;
+            self.lo[i] = lo;
+            self.hi[i] = hi;
+            // ||A_i||^2 = wu_i^2 + sum_j a_ji^2; the rows' loop below adds the sum.
+            self.col_norm2[i] = w * w;
+            max_u = max_u.max(lo.abs()).max(hi.abs());
+            max_wu = max_wu.max(w);
+            max_wu_up = grow(max_wu_up, wu_up);
+        }
+        if let Some(u0) = p.u_init {
+            for &x in u0 {
+                screen += x * 0.0;
+            }
+        }
         let mut max_a = 0.0f64;
         let mut max_b = 0.0f64;
         for j in 0..n_v {
-            let w = sg * p.wv[j];
-            for i in 0..n_u {
-                let x = w * p.g[j * n_u + i];
-                s.a[j][i] = x;
+            let (wv, v) = (p.wv[j], p.v[j]);
+            screen += (wv + v) * 0.0;
+            w_min = w_min.min(wv);
+            let w = sg * wv;
+            let g_row = &p.g[j * n_u..(j + 1) * n_u];
+            for ((a, &g), c2) in self.a[j][..n_u]
+                .iter_mut()
+                .zip(g_row)
+                .zip(&mut self.col_norm2[..n_u])
+            {
+                screen += g * 0.0;
+                let x = w * g;
+                *a = x;
                 max_a = grow(max_a, x);
+                *c2 += x * x;
             }
-            s.b[j] = w * p.v[j];
-            max_b = grow(max_b, s.b[j]);
+            self.b[j] = w * v;
+            max_b = grow(max_b, self.b[j]);
+        }
+        if !(screen == 0.0 && ordered && w_min > 0.0) {
+            check_values(p)?;
         }
         if max_a > MAX_MAGNITUDE {
             return Err(WlsError::BadlyScaled {
@@ -473,18 +533,6 @@ impl Scaled {
                 arg: "sqrt(gamma) * wv * v",
                 magnitude: max_b,
             });
-        }
-        let mut max_u = 0.0f64;
-        let mut max_wu = 0.0f64;
-        let mut max_wu_up = 0.0f64;
-        for i in 0..n_u {
-            s.wu[i] = p.wu[i];
-            s.wu_up[i] = p.wu[i] * p.u_pref[i];
-            s.lo[i] = p.u_min[i];
-            s.hi[i] = p.u_max[i];
-            max_u = max_u.max(p.u_min[i].abs()).max(p.u_max[i].abs());
-            max_wu = max_wu.max(p.wu[i]);
-            max_wu_up = grow(max_wu_up, s.wu_up[i]);
         }
         if max_wu > MAX_MAGNITUDE {
             return Err(WlsError::BadlyScaled {
@@ -505,14 +553,7 @@ impl Scaled {
                 magnitude: au,
             });
         }
-        for i in 0..n_u {
-            let mut c2 = s.wu[i] * s.wu[i];
-            for j in 0..n_v {
-                c2 += s.a[j][i] * s.a[j][i];
-            }
-            s.col_norm2[i] = c2;
-        }
-        Ok(s)
+        Ok(())
     }
 
     /// Residual `d = b - A u`: top `n_v` entries in `dt`, bottom `n_u` in `db`.
@@ -576,19 +617,18 @@ impl Scaled {
         let mut rhs = [0.0; MAX_OBJECTIVES];
         let mut work = Work {
             x: [0.0; MAX_INPUTS],
-            res_top: [0.0; MAX_OBJECTIVES],
-            res_bot: [0.0; MAX_INPUTS],
+            c: [0.0; MAX_ROWS],
             q: [[0.0; MAX_ROWS]; MAX_INPUTS],
             taus: [0.0; MAX_INPUTS],
             order: [0; MAX_ROWS],
         };
-        let mut perp = [0.0; MAX_INPUTS];
         // Anti-cycling: the input released at the last multiplier check, and one that must not
         // be released at the next (it was released and at once blocked again with a zero step:
         // its multiplier's sign was rounding noise).
         let mut last_released = usize::MAX;
         let mut keep = usize::MAX;
-        let mut free = [0usize; MAX_INPUTS];
+        let mut free_buf = [0usize; MAX_INPUTS];
+        let mut fixed_buf = [0usize; MAX_INPUTS];
         let mut iterations = 0;
         let mut converged = false;
         let rows = (n_v + n_u) as f64;
@@ -598,13 +638,18 @@ impl Scaled {
             // Free subproblem in the free inputs themselves (not in a step from the current
             // point, which would add the rounding error of the current point's magnitude):
             // min ||A_F u_F - (b - A_B u_B)||, with rows of the fixed inputs' `Wu` dropped.
-            let mut n_f = 0;
+            // Both index lists ascending, as the loops over all inputs they replace.
+            let (mut n_f, mut n_b) = (0, 0);
             for i in 0..n_u {
                 if ws[i] == 0 {
-                    free[n_f] = i;
+                    free_buf[n_f] = i;
                     n_f += 1;
+                } else {
+                    fixed_buf[n_b] = i;
+                    n_b += 1;
                 }
             }
+            let (free, fixed) = (&free_buf[..n_f], &fixed_buf[..n_b]);
             // Also the size of the terms that make up the right-hand side, the scale of its
             // rounding error (the result may cancel to far less).
             let mut rhs_terms2 = 0.0;
@@ -612,23 +657,21 @@ impl Scaled {
                 let row = &self.a[j];
                 let mut acc = self.b[j];
                 let mut mag = self.b[j].abs();
-                for i in 0..n_u {
-                    if ws[i] != 0 {
-                        acc -= row[i] * u[i];
-                        mag += (row[i] * u[i]).abs();
-                    }
+                for &i in fixed {
+                    acc -= row[i] * u[i];
+                    mag += (row[i] * u[i]).abs();
                 }
                 rhs[j] = acc;
                 rhs_terms2 += mag * mag;
             }
-            self.solve_free(&free[..n_f], &rhs, &self.wu_up, &mut work)?;
+            self.solve_free(free, &rhs, &self.wu_up, &mut work)?;
             let target = &work.x;
 
             // Nearest bound the move to x would cross (min fraction, first index on ties).
             let mut alpha = f64::INFINITY;
             let mut blocking = usize::MAX;
             let mut blocking_side = 0i8;
-            for &i in &free[..n_f] {
+            for &i in free {
                 let (bound, side) = if target[i] < self.lo[i] {
                     (self.lo[i], -1)
                 } else if target[i] > self.hi[i] {
@@ -646,7 +689,7 @@ impl Scaled {
 
             if blocking != usize::MAX {
                 let alpha = alpha.clamp(0.0, 1.0);
-                for &i in &free[..n_f] {
+                for &i in free {
                     u[i] = (u[i] + alpha * (target[i] - u[i])).clamp(self.lo[i], self.hi[i]);
                 }
                 u[blocking] = if blocking_side < 0 {
@@ -662,18 +705,21 @@ impl Scaled {
                 continue;
             }
 
-            // Full move: inside the box by the test above. Residual of the subproblem's exact
-            // solution from the factorisation; the fixed inputs' `Wu` rows from the data.
-            for &i in &free[..n_f] {
+            // Full move: inside the box by the test above.
+            for &i in free {
                 u[i] = target[i];
             }
-            dt[..n_v].copy_from_slice(&work.res_top[..n_v]);
-            for i in 0..n_u {
-                db[i] = if ws[i] == 0 {
-                    work.res_bot[i]
-                } else {
-                    self.wu_up[i] - self.wu[i] * u[i]
-                };
+            // Optimal unless an input of the working set that may be released has a negative
+            // multiplier; with none (e.g. an empty working set) nothing below is needed.
+            if fixed.iter().all(|&i| self.lo[i] == self.hi[i] || i == keep) {
+                converged = true;
+                break;
+            }
+            // Residual of the subproblem's exact solution from the factorisation; the fixed
+            // inputs' `Wu` rows from the data.
+            self.free_residual(free, &rhs, &work, &mut dt, &mut db);
+            for &i in fixed {
+                db[i] = self.wu_up[i] - self.wu[i] * u[i];
             }
 
             // Multipliers lambda_i = s_i A_i^T r of the working set. Rounding noise on lambda_i
@@ -685,27 +731,17 @@ impl Scaled {
             // with c = 4 (n_v + n_u); below minus that it counts as negative. Of the negative
             // ones, the one with the largest first-order cost decrease lambda_i^2 / ||P A_i||^2
             // is released.
-            if (0..n_u).all(|i| ws[i] == 0 || self.lo[i] == self.hi[i] || i == keep) {
-                converged = true;
-                break;
-            }
-            self.perp_norms(&free[..n_f], &ws, &work, &mut perp);
-            let r_norm = (sumsq(&dt[..n_v]) + sumsq(&db[..n_u])).sqrt();
-            let mut d2 = rhs_terms2;
-            let mut af2 = 0.0;
-            let mut x2 = 0.0;
-            for &i in &free[..n_f] {
-                d2 += self.wu_up[i] * self.wu_up[i];
-                af2 += self.col_norm2[i];
-                x2 += u[i] * u[i];
-            }
-            // sqrt(d2) + sqrt(af2 x2) <= sqrt(2 (d2 + af2 x2)): one square root.
-            let data_noise = (2.0 * (d2 + af2 * x2)).sqrt();
+            //
+            // The tolerance is a sum of products of non-negative numbers (or NaN, which never
+            // passes `lambda < -tol`), so `lambda < -tol` implies `lambda < 0`: only a negative
+            // lambda_i needs it, and its norms are computed then (those common to all inputs
+            // once). A converged point with saturated inputs, the usual case, needs none.
             let c = MULTIPLIER_TOL_PER_ROW * rows * f64::EPSILON;
+            let mut noise: Option<(f64, f64)> = None;
             let mut best = 0.0;
             let mut release = usize::MAX;
-            for i in 0..n_u {
-                if ws[i] == 0 || self.lo[i] == self.hi[i] || i == keep {
+            for &i in fixed {
+                if self.lo[i] == self.hi[i] || i == keep {
                     continue;
                 }
                 let mut g = self.wu[i] * db[i];
@@ -713,15 +749,31 @@ impl Scaled {
                     g += self.a[j][i] * dt[j];
                 }
                 let lambda = f64::from(ws[i]) * g;
-                let tol = c
-                    * (self.col_norm2[i].sqrt() * r_norm
-                        + perp[i] * data_noise
-                        + self.wu[i] * (self.wu_up[i].abs() + (self.wu[i] * u[i]).abs()));
-                if lambda < -tol {
-                    let score = lambda / perp[i].max(f64::MIN_POSITIVE);
-                    if score < best {
-                        best = score;
-                        release = i;
+                if lambda < 0.0 {
+                    let (r_norm, data_noise) = *noise.get_or_insert_with(|| {
+                        let r_norm = (sumsq(&dt[..n_v]) + sumsq(&db[..n_u])).sqrt();
+                        let mut d2 = rhs_terms2;
+                        let mut af2 = 0.0;
+                        let mut x2 = 0.0;
+                        for &i in free {
+                            d2 += self.wu_up[i] * self.wu_up[i];
+                            af2 += self.col_norm2[i];
+                            x2 += u[i] * u[i];
+                        }
+                        // sqrt(d2) + sqrt(af2 x2) <= sqrt(2 (d2 + af2 x2)): one square root.
+                        (r_norm, (2.0 * (d2 + af2 * x2)).sqrt())
+                    });
+                    let perp = self.perp_norm(i, n_f, &work);
+                    let tol = c
+                        * (self.col_norm2[i].sqrt() * r_norm
+                            + perp * data_noise
+                            + self.wu[i] * (self.wu_up[i].abs() + (self.wu[i] * u[i]).abs()));
+                    if lambda < -tol {
+                        let score = lambda / perp.max(f64::MIN_POSITIVE);
+                        if score < best {
+                            best = score;
+                            release = i;
+                        }
                     }
                 }
             }
@@ -767,8 +819,8 @@ impl Scaled {
     /// Least-squares solution of the free inputs, `min_x ||A_F x - d||`, where `d` has the top
     /// entries `dt` and, for free input `i`, the bottom entry `db[i]` (rows of `A` belonging to
     /// the `Wu` entries of fixed inputs are dropped: they do not depend on `x`). Writes `x_i` to
-    /// `work.x[i]` for the free `i`, and the residual `d - A_F x` to `work.res_top` (top rows)
-    /// and `work.res_bot[i]` (free `i`). Fails if the condition estimate
+    /// `work.x[i]` for the free `i`, and keeps the factorisation for [`Self::free_residual`] and
+    /// [`Self::perp_norm`]. Fails if the condition estimate
     /// `max|R_kk| / min|R_kk|` exceeds [`MAX_CONDITION`].
     fn solve_free(
         &self,
@@ -779,70 +831,73 @@ impl Scaled {
     ) -> Result<(), WlsError> {
         let Work {
             x: x_out,
-            res_top,
-            res_bot,
+            c,
             q,
             taus,
             order,
         } = work;
         let n_f = free.len();
         if n_f == 0 {
-            res_top[..self.n_v].copy_from_slice(&dt[..self.n_v]);
             return Ok(());
         }
         let n_v = self.n_v;
         let m = n_v + n_f;
 
-        // Row order by decreasing max-norm over the free columns (insertion sort; m <= 16).
-        let mut key = [0.0f64; MAX_ROWS];
-        for j in 0..n_v {
-            let mut k = 0.0f64;
-            for &i in free {
-                k = k.max(self.a[j][i].abs());
-            }
-            key[j] = k;
-        }
-        for (k, &i) in free.iter().enumerate() {
-            key[n_v + k] = self.wu[i];
-        }
+        // Row order by decreasing max-norm over the free columns: stable insertion sort
+        // (m <= 16) that moves the keys along with the rows, so no comparison looks a key up
+        // through `order`.
+        let mut sorted = [0.0f64; MAX_ROWS];
         for r in 0..m {
+            let key = if r < n_v {
+                let row = &self.a[r];
+                free.iter().fold(0.0f64, |k, &i| k.max(row[i].abs()))
+            } else {
+                self.wu[free[r - n_v]]
+            };
             let mut pos = r;
-            while pos > 0 && key[order[pos - 1]] < key[r] {
+            while pos > 0 && sorted[pos - 1] < key {
+                sorted[pos] = sorted[pos - 1];
                 order[pos] = order[pos - 1];
                 pos -= 1;
             }
+            sorted[pos] = key;
             order[pos] = r;
         }
 
-        // Column-major work matrix (column k = free input free[perm[k]]) and right-hand side.
-        for col in q.iter_mut().take(n_f) {
-            col[..m].fill(0.0);
+        // Column-major work matrix (column k = free input free[perm[k]]), every entry of its
+        // m x n_f block written, and right-hand side; with the columns' squared norms.
+        for (c, &r) in c[..m].iter_mut().zip(&order[..m]) {
+            *c = if r < n_v { dt[r] } else { db[free[r - n_v]] };
         }
-        let mut c = [0.0f64; MAX_ROWS];
-        for (pos, &r) in order[..m].iter().enumerate() {
-            if r < n_v {
-                for (k, &i) in free.iter().enumerate() {
-                    q[k][pos] = self.a[r][i];
-                }
-                c[pos] = dt[r];
-            } else {
-                let k = r - n_v;
-                q[k][pos] = self.wu[free[k]];
-                c[pos] = db[free[k]];
+        let mut norm2 = [0.0f64; MAX_INPUTS];
+        for (k, ((col, &i), n2)) in q.iter_mut().zip(free).zip(&mut norm2).enumerate() {
+            let col = &mut col[..m];
+            for (x, &r) in col.iter_mut().zip(&order[..m]) {
+                *x = if r < n_v {
+                    self.a[r][i]
+                } else if r - n_v == k {
+                    self.wu[i]
+                } else {
+                    0.0
+                };
             }
+            *n2 = sumsq(col);
         }
 
-        // Householder QR with column pivoting; R overwrites the upper triangle of q.
+        // Householder QR with column pivoting; R overwrites the upper triangle of q. At step k,
+        // `norm2[j]` is the squared norm of column j in rows k..m, computed as the previous
+        // step's reflection produced those entries: the same sum in the same order as computing
+        // it afresh here, so exact (no downdating of norms, hence no safeguard needed).
         let mut perm = [0usize; MAX_INPUTS];
         for (k, p) in perm[..n_f].iter_mut().enumerate() {
             *p = k;
         }
         let mut rdiag = [0.0f64; MAX_INPUTS];
         for k in 0..n_f {
+            // Pivot: the largest remaining column (the first of equals).
             let mut best = k;
             let mut best_sq = -1.0;
-            for (j, col) in q.iter().enumerate().take(n_f).skip(k) {
-                let sq: f64 = col[k..m].iter().map(|x| x * x).sum();
+            for (j, &sq) in norm2.iter().enumerate().take(n_f).skip(k) {
                 if sq > best_sq {
                     best_sq = sq;
                     best = j;
@@ -851,6 +906,7 @@ impl Scaled {
             if best != k {
                 q.swap(k, best);
                 perm.swap(k, best);
+                norm2.swap(k, best);
             }
             let norm = best_sq.sqrt();
             if norm.is_nan() || norm <= 0.0 {
@@ -865,25 +921,24 @@ impl Scaled {
             let tau = -1.0 / (alpha * v0); // 2 / v^T v
             q[k][k] = v0;
             let (head, tail) = q.split_at_mut(k + 1);
-            let v = &head[k];
-            for col in tail.iter_mut().take(n_f - k - 1) {
+            let v = &head[k][k..m];
+            for (col, n2) in tail[..n_f - k - 1].iter_mut().zip(&mut norm2[k + 1..n_f]) {
+                // `reflect`, with the squares of the new entries below row k summed on the way.
+                let col = &mut col[k..m];
                 let mut s = 0.0;
-                for r in k..m {
-                    s += v[r] * col[r];
+                for (a, b) in v.iter().zip(col.iter()) {
+                    s += a * b;
                 }
                 let f = s * tau;
-                for r in k..m {
-                    col[r] -= f * v[r];
+                col[0] -= f * v[0];
+                let mut sq = 0.0;
+                for (a, b) in v[1..].iter().zip(col[1..].iter_mut()) {
+                    *b -= f * a;
+                    sq += *b * *b;
                 }
+                *n2 = sq;
             }
-            let mut s = 0.0;
-            for r in k..m {
-                s += v[r] * c[r];
-            }
-            let f = s * tau;
-            for r in k..m {
-                c[r] -= f * v[r];
-            }
+            reflect(v, tau, &mut c[k..m]);
             rdiag[k] = alpha;
             taus[k] = tau;
         }
@@ -920,77 +975,81 @@ impl Scaled {
             x_out[free[perm[k]]] = xi;
         }
 
-        // Residual d - A_F x = Q [0; c_2], applying the reflections in reverse. Unlike
-        // `b - A u` evaluated afterwards, this does not cancel in the heavy rows (their residual
-        // is O(1/sqrt(gamma)) while `b` there is O(sqrt(gamma))): it keeps the row-wise accuracy of
-        // the factorisation, which is what makes the multipliers trustworthy at gamma = 1e10.
-        let mut w = [0.0f64; MAX_ROWS];
-        w[n_f..m].copy_from_slice(&c[n_f..m]);
-        for k in (0..n_f).rev() {
-            let v = &q[k];
-            let mut s = 0.0;
-            for r in k..m {
-                s += v[r] * w[r];
-            }
-            let f = s * taus[k];
-            for r in k..m {
-                w[r] -= f * v[r];
-            }
-        }
-        for (pos, &r) in order[..m].iter().enumerate() {
-            if r < n_v {
-                res_top[r] = w[pos];
-            } else {
-                res_bot[free[r - n_v]] = w[pos];
-            }
-        }
         Ok(())
     }
 
-    /// For each input `i` in the working set, `||P A_i||`: the part of column `i` of `A` outside
+    /// Residual `d - A_F x` of the last [`Self::solve_free`] (`rhs` the top entries of its `d`):
+    /// top rows into `dt`, the free inputs' bottom rows into `db`. Computed as `Q [0; c_2]`,
+    /// applying the reflections in reverse. Unlike `b - A u` evaluated afterwards, this does not
+    /// cancel in the heavy rows (their residual is O(1/sqrt(gamma)) while `b` there is
+    /// O(sqrt(gamma))): it keeps the row-wise accuracy of the factorisation, which is what makes
+    /// the multipliers trustworthy at gamma = 1e10. Only the multiplier check needs it, so it is
+    /// not part of every solve.
+    fn free_residual(
+        &self,
+        free: &[usize],
+        rhs: &[f64; MAX_OBJECTIVES],
+        work: &Work,
+        dt: &mut [f64; MAX_OBJECTIVES],
+        db: &mut [f64; MAX_INPUTS],
+    ) {
+        let (n_v, n_f) = (self.n_v, free.len());
+        if n_f == 0 {
+            dt[..n_v].copy_from_slice(&rhs[..n_v]);
+            return;
+        }
+        let m = n_v + n_f;
+        let mut w = [0.0f64; MAX_ROWS];
+        w[n_f..m].copy_from_slice(&work.c[n_f..m]);
+        for k in (0..n_f).rev() {
+            reflect(&work.q[k][k..m], work.taus[k], &mut w[k..m]);
+        }
+        for (&w, &r) in w[..m].iter().zip(&work.order[..m]) {
+            if r < n_v {
+                dt[r] = w;
+            } else {
+                db[free[r - n_v]] = w;
+            }
+        }
+    }
+
+    /// For an input `i` in the working set, `||P A_i||`: the part of column `i` of `A` outside
     /// the span of the free columns (the factorisation's `Q^T A_i` below row `n_f`, and the
     /// input's own `Wu` row, which no free column touches). It scales how far releasing `i` can
     /// lower the cost (`lambda_i^2 / ||P A_i||^2` to first order) and how much rounding noise
-    /// the data put on `lambda_i`.
-    fn perp_norms(
-        &self,
-        free: &[usize],
-        ws: &[i8; MAX_INPUTS],
-        work: &Work,
-        perp: &mut [f64; MAX_INPUTS],
-    ) {
-        let (n_v, n_f) = (self.n_v, free.len());
+    /// the data put on `lambda_i`. `work` holds the factorisation of the `n_f` free columns.
+    fn perp_norm(&self, i: usize, n_f: usize, work: &Work) -> f64 {
+        let n_v = self.n_v;
         let m = n_v + n_f;
-        for i in 0..self.n_u {
-            if ws[i] == 0 {
-                continue;
+        let mut y = [0.0f64; MAX_ROWS];
+        if n_f == 0 {
+            for j in 0..n_v {
+                y[j] = self.a[j][i];
             }
-            let mut y = [0.0f64; MAX_ROWS];
-            if n_f == 0 {
-                for j in 0..n_v {
-                    y[j] = self.a[j][i];
-                }
-            } else {
-                for (pos, &r) in work.order[..m].iter().enumerate() {
-                    if r < n_v {
-                        y[pos] = self.a[r][i];
-                    }
-                }
-                for k in 0..n_f {
-                    let v = &work.q[k];
-                    let mut s = 0.0;
-                    for r in k..m {
-                        s += v[r] * y[r];
-                    }
-                    let f = s * work.taus[k];
-                    for r in k..m {
-                        y[r] -= f * v[r];
-                    }
+        } else {
+            for (y, &r) in y[..m].iter_mut().zip(&work.order[..m]) {
+                if r < n_v {
+                    *y = self.a[r][i];
                 }
             }
-            let tail: f64 = y[n_f..m].iter().map(|x| x * x).sum();
-            perp[i] = (tail + self.wu[i] * self.wu[i]).sqrt();
+            for k in 0..n_f {
+                reflect(&work.q[k][k..m], work.taus[k], &mut y[k..m]);
+            }
         }
+        (sumsq(&y[n_f..m]) + self.wu[i] * self.wu[i]).sqrt()
+    }
+}
+
+/// Applies the Householder reflection `I - tau v v^T` to `x` (as long as `v`).
+#[inline]
+fn reflect(v: &[f64], tau: f64, x: &mut [f64]) {
+    let mut s = 0.0;
+    for (a, b) in v.iter().zip(x.iter()) {
+        s += a * b;
+    }
+    let f = s * tau;
+    for (a, b) in v.iter().zip(x.iter_mut()) {
+        *b -= f * a;
     }
 }
 
@@ -1136,6 +1195,79 @@ mod tests {
             assert!((got - want).abs() < 1e-15, "{:?}", s.u());
         }
         assert_eq!(s.iterations, 1);
+    }
+
+    #[test]
+    fn one_pass_screen_reports_as_the_checks_in_turn() {
+        // Several faults at once: the first argument in check order is named (g, v, u_min,
+        // u_max, wv, wu, u_pref, u_init; then inverted bounds; then weights).
+        let g = [1.0, f64::NAN, 0.5, 1.0];
+        let p = WlsProblem {
+            u_init: Some(&[f64::INFINITY, 0.0]),
+            ..problem(
+                &g,
+                2,
+                2,
+                &[0.0, f64::NAN],
+                &[2.0, -1.0],
+                &[1.0, 1.0],
+                &[0.0, 1.0],
+                &[1.0, -1.0],
+                &[f64::NAN, 0.0],
+            )
+        };
+        let s = WlsSettings::default();
+        let e = |p: &WlsProblem<'_>| wls_alloc(p, &s).unwrap_err();
+        assert!(matches!(
+            e(&p),
+            WlsError::NonFinite {
+                arg: "g",
+                index: 1,
+                ..
+            }
+        ));
+        let p = WlsProblem { g: &[1.0; 4], ..p };
+        assert!(matches!(e(&p), WlsError::NonFinite { arg: "v", .. }));
+        let p = WlsProblem { v: &[0.0; 2], ..p };
+        assert!(matches!(e(&p), WlsError::NonFinite { arg: "u_pref", .. }));
+        let p = WlsProblem {
+            u_pref: &[0.0; 2],
+            ..p
+        };
+        assert!(matches!(e(&p), WlsError::NonFinite { arg: "u_init", .. }));
+        let p = WlsProblem { u_init: None, ..p };
+        assert!(matches!(e(&p), WlsError::InvertedBounds { index: 0, .. }));
+        let p = WlsProblem {
+            u_min: &[-1.0; 2],
+            ..p
+        };
+        assert!(matches!(
+            e(&p),
+            WlsError::NonPositiveWeight { arg: "wv", .. }
+        ));
+        let p = WlsProblem { wv: &[1.0; 2], ..p };
+        assert!(matches!(
+            e(&p),
+            WlsError::NonPositiveWeight {
+                arg: "wu",
+                index: 1,
+                ..
+            }
+        ));
+        // Finite data whose sum in the screen overflows is still only finite data: here
+        // rejected for its scale, not as non-finite.
+        let p = problem(
+            &[1.0],
+            1,
+            1,
+            &[0.0],
+            &[1.5e308],
+            &[1.7e308],
+            &[1.0],
+            &[1.0],
+            &[1.6e308],
+        );
+        assert!(matches!(e(&p), WlsError::BadlyScaled { .. }));
     }
 
     #[test]
