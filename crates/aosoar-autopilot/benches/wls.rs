@@ -3,7 +3,8 @@
 //! warm-started along a smoothly varying demand as in the 500 Hz loop, free and with thrust
 //! saturated at zero; and the published 4 x 6 inner-loop-sized case.
 //!
-//! `CARGO_TARGET_DIR=/work/target-wls cargo bench -p aosoar-autopilot --bench wls`
+//! `cargo bench -p aosoar-autopilot --bench wls`; instruction counts (noise-free): the
+//! `wls_count` example under `valgrind --tool=callgrind`.
 
 use aosoar_autopilot::allocation::{WlsProblem, WlsSettings, wls_alloc};
 use criterion::{Criterion, criterion_group, criterion_main};
