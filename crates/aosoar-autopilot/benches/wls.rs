@@ -10,47 +10,8 @@ use aosoar_autopilot::allocation::{WlsProblem, WlsSettings, wls_alloc};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-/// Full-scale thrust command, 100 %.
-const THRUST_MAX_CMD: f64 = 9600.0;
-/// Full-thrust specific force, m/s^2 (estimate: ~10 N on 0.716 kg).
-const THRUST_MAX_ACCEL: f64 = 14.0;
-
-/// Outer-loop problem at an attitude and thrust: `G` is the Jacobian of the NED acceleration of
-/// thrust along body -z, `a = -(T/m) R(phi, theta, psi) e_z`, against roll, pitch and thrust
-/// command; the bounds are the increments to the attitude and thrust limits.
-struct Outer {
-    g: [f64; 9],
-    u_min: [f64; 3],
-    u_max: [f64; 3],
-    u_pref: [f64; 3],
-}
-
-fn outer(phi: f64, theta: f64, psi: f64, thrust_cmd: f64) -> Outer {
-    let (sp, cp) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (ss, cs) = psi.sin_cos();
-    let k = THRUST_MAX_ACCEL / THRUST_MAX_CMD;
-    let t = k * thrust_cmd;
-    #[rustfmt::skip]
-    let g = [
-        -t * (-sp * st * cs + cp * ss), -t * cp * ct * cs, -k * (cp * st * cs + sp * ss),
-        -t * (-sp * st * ss - cp * cs), -t * cp * ct * ss, -k * (cp * st * ss - sp * cs),
-        t * sp * ct,                    t * cp * st,       -k * cp * ct,
-    ];
-    let max_bank = 0.78;
-    let (pitch_min, pitch_max) = (-1.2, 0.4);
-    Outer {
-        g,
-        u_min: [-max_bank - phi, pitch_min - theta, -thrust_cmd],
-        u_max: [
-            max_bank - phi,
-            pitch_max - theta,
-            THRUST_MAX_CMD - thrust_cmd,
-        ],
-        // Roll and pitch back to zero, thrust to (just below) zero.
-        u_pref: [-phi, -theta, -thrust_cmd - 1.0],
-    }
-}
+mod common;
+use common::{Outer, THRUST_MAX_CMD, outer};
 
 const WV: [f64; 3] = [1.0, 1.0, 1.0];
 const WU: [f64; 3] = [1.0, 100.0, 1.0];

@@ -11,7 +11,7 @@
 //!   little differently at every call.
 //!
 //! ```text
-//! CARGO_TARGET_DIR=/work/wt-wls/target cargo build --release -p aosoar-autopilot --example wls_count
+//! cargo build --release -p aosoar-autopilot --example wls_count
 //! valgrind --tool=callgrind --callgrind-out-file=cg.out target/release/examples/wls_count inner
 //! callgrind_annotate --inclusive=yes cg.out | grep wls_alloc
 //! ```
@@ -22,44 +22,12 @@
 use aosoar_autopilot::allocation::{WlsProblem, WlsSettings, wls_alloc};
 use std::hint::black_box;
 
-const THRUST_MAX_CMD: f64 = 9600.0;
-const THRUST_MAX_ACCEL: f64 = 14.0;
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::{THRUST_MAX_CMD, outer};
+
 /// Ticks per scenario (two periods of the 256-tick demand).
 const TICKS: usize = 512;
-
-struct Outer {
-    g: [f64; 9],
-    u_min: [f64; 3],
-    u_max: [f64; 3],
-    u_pref: [f64; 3],
-}
-
-/// As in `benches/wls.rs`.
-fn outer(phi: f64, theta: f64, psi: f64, thrust_cmd: f64) -> Outer {
-    let (sp, cp) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (ss, cs) = psi.sin_cos();
-    let k = THRUST_MAX_ACCEL / THRUST_MAX_CMD;
-    let t = k * thrust_cmd;
-    #[rustfmt::skip]
-    let g = [
-        -t * (-sp * st * cs + cp * ss), -t * cp * ct * cs, -k * (cp * st * cs + sp * ss),
-        -t * (-sp * st * ss - cp * cs), -t * cp * ct * ss, -k * (cp * st * ss - sp * cs),
-        t * sp * ct,                    t * cp * st,       -k * cp * ct,
-    ];
-    let max_bank = 0.78;
-    let (pitch_min, pitch_max) = (-1.2, 0.4);
-    Outer {
-        g,
-        u_min: [-max_bank - phi, pitch_min - theta, -thrust_cmd],
-        u_max: [
-            max_bank - phi,
-            pitch_max - theta,
-            THRUST_MAX_CMD - thrust_cmd,
-        ],
-        u_pref: [-phi, -theta, -thrust_cmd - 1.0],
-    }
-}
 
 fn demand(k: usize, scale: f64, down_offset: f64) -> [f64; 3] {
     let t = (k % 256) as f64 * std::f64::consts::TAU / 256.0;

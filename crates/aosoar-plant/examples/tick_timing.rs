@@ -4,18 +4,15 @@
 //!
 //! `cargo run --release -p aosoar-plant --example tick_timing -- [hover|drift] [rounds] [ticks]`
 //!
-//! `hover`: trimmed at the standby position (1.2 m ahead of the ramp's top edge, 20 % throttle, as the tasks start),
-//! 8.5 m/s, 23.2 deg, turbulence on: where the env spends its time. `drift`: the bare-jet trim
-//! put 0.6 m over the ramp, where it flies open loop into the nozzle block within ~1.6 s: the worst
-//! case for the geometry check, whose exact queries run often close to a surface.
+//! The scenarios (`hover` at the standby, `drift` into the nozzle block) are the criterion
+//! bench's, from `benches/common/mod.rs`.
 
-use aosoar_plant::actuators::ActuatorCommand;
-use aosoar_plant::aero::Surfaces;
+#[path = "../benches/common/mod.rs"]
+mod common;
+
 use aosoar_plant::config::PlantConfig;
-use aosoar_plant::equilibria::standby_position;
-use aosoar_plant::plant::{InitialState, Plant, hover_start, trimmed_hover};
-use aosoar_plant::trim::powered;
-use nalgebra::Vector3;
+use aosoar_plant::plant::Plant;
+use common::{JET_SPEED_MPS, SLOPE_DEG, scenarios};
 use std::hint::black_box;
 use std::sync::Arc;
 
@@ -30,21 +27,20 @@ fn main() {
     let (rounds, ticks) = (number(1, 30), number(2, 20_000));
     let cfg = Arc::new(PlantConfig::default_config());
     let wind = cfg.builtin_wind().unwrap();
-    let (init, cmd) = match scenario {
-        "hover" => hover(&cfg, &wind),
-        "drift" => drift(&cfg),
-        other => panic!("unknown scenario {other:?}: hover or drift"),
-    };
-    let mut plant = Plant::new(cfg.clone(), &wind, init, 8.5, 23.2, 1).unwrap();
+    let (_, init, cmd) = scenarios(&cfg)
+        .into_iter()
+        .find(|(name, _, _)| *name == scenario)
+        .unwrap_or_else(|| panic!("unknown scenario {scenario:?}: hover or drift"));
+    let mut plant = Plant::new(cfg.clone(), &wind, init, JET_SPEED_MPS, SLOPE_DEG, 1).unwrap();
     let mut best = f64::INFINITY;
     let mut all = Vec::new();
     for r in 0..rounds {
-        plant.reset(init, 8.5, 23.2, r).unwrap();
+        plant.reset(init, JET_SPEED_MPS, SLOPE_DEG, r).unwrap();
         let start = std::time::Instant::now();
         for i in 0..ticks {
             // Open loop the aircraft drifts off; restart it every 2 s of flight.
             if (i > 0 && i % 1000 == 0) || plant.ended().is_some() {
-                plant.reset(init, 8.5, 23.2, i).unwrap();
+                plant.reset(init, JET_SPEED_MPS, SLOPE_DEG, i).unwrap();
             }
             black_box(plant.step(black_box(&cmd)));
         }
@@ -61,30 +57,4 @@ fn main() {
         ticks,
         cfg.dt_s() / best
     );
-}
-
-fn hover(cfg: &PlantConfig, wind: &aosoar_plant::WindSource) -> (InitialState, ActuatorCommand) {
-    let mut s = wind.sampler();
-    s.set_conditions(8.5, 23.2);
-    let (x, z) = standby_position(cfg, &s, 23.2, 1.2, 0.2).expect("a standby position");
-    trimmed_hover(cfg, &s, Vector3::new(x, 0.0, z)).expect("a trim at the standby position")
-}
-
-fn drift(cfg: &PlantConfig) -> (InitialState, ActuatorCommand) {
-    let (x_top, z_top) = cfg.tunnel.ramp_top_edge(23.2);
-    let t = powered(cfg, 8.5, 0.0).unwrap();
-    let init = hover_start(
-        Vector3::new(x_top + 0.5, 0.0, z_top + 0.6),
-        t.pitch_rad,
-        t.elevator_rad,
-        t.throttle,
-    );
-    let cmd = ActuatorCommand {
-        surfaces: Surfaces {
-            elevator: t.elevator_rad,
-            ..Default::default()
-        },
-        throttle: t.throttle,
-    };
-    (init, cmd)
 }
