@@ -65,11 +65,14 @@
 //! # Storage
 //!
 //! Sizes are runtime values (`n_v <= MAX_OBJECTIVES`, `n_u <= MAX_INPUTS`) and all work space
-//! is fixed-capacity stack arrays: the outer loop (3 x 3), the inner loop (4 x 5 or so) and the
-//! Python wrapper (any shape a user passes) share one non-generic, allocation-free code path.
-//! Const generics would have needed a monomorphised copy per shape and could not serve runtime
-//! shapes from Python; the price of fixed capacity is only stack space (about 4 KiB) and loops
-//! that run over the actual sizes.
+//! is fixed-capacity stack arrays, allocation-free. The code is generic over that capacity, but
+//! only three copies exist: the general one (`MAX_OBJECTIVES x MAX_INPUTS`, any shape a user
+//! passes from Python, loops over the actual sizes) and two for the shapes of the 500 Hz loops,
+//! outer 3 x 3 and inner 3 x 4, whose sizes are constants there (and, in the QR, the number of
+//! free inputs: one copy per count). These do exactly the same floating-point operations in
+//! the same order, so their results are bit-identical to the general path's (a unit test
+//! checks it); they only let the compiler unroll the tiny loops, drop bounds checks and zero
+//! less work space, which matters at two calls per control tick.
 //!
 //! Bad input never panics and never produces NaN: it returns a [`WlsError`] naming the argument.
 
@@ -293,9 +296,31 @@ pub fn wls_alloc(
     settings: &WlsSettings,
 ) -> Result<WlsSolution, WlsError> {
     check_shape(problem, settings)?;
+    // The shapes of the two 500 Hz loops (outer 3 x 3, inner 3 x 4) get work space of exactly
+    // their size, and their sizes as constants: the same code and the same floating-point
+    // operations in the same order (so bit-identical results), but with fixed trip counts the
+    // compiler unrolls the loops over `n_v` and `n_u` and drops bounds checks, and the arrays
+    // to zero are a fraction of the full capacity. Every other shape takes the general path.
+    match (problem.n_v, problem.n_u) {
+        (3, 3) => alloc::<3, 3, 6>(problem, settings, 3, 3),
+        (3, 4) => alloc::<3, 4, 7>(problem, settings, 3, 4),
+        (n_v, n_u) => alloc::<MAX_OBJECTIVES, MAX_INPUTS, MAX_ROWS>(problem, settings, n_v, n_u),
+    }
+}
+
+/// [`wls_alloc`] with work space for up to `NV` objectives and `NU` inputs (`NR = NV + NU`
+/// rows); `n_v`, `n_u` are the problem's (checked) sizes, passed as literals by the
+/// fixed-shape callers so that they are constants here once inlined.
+#[inline(always)]
+fn alloc<const NV: usize, const NU: usize, const NR: usize>(
+    problem: &WlsProblem<'_>,
+    settings: &WlsSettings,
+    n_v: usize,
+    n_u: usize,
+) -> Result<WlsSolution, WlsError> {
     // Filled in place (`load` also checks the values) rather than returned by value: moving the
-    // ~1 KiB struct out of a `Result` cost a copy per call.
-    let mut scaled = Scaled::zeroed(problem.n_v, problem.n_u);
+    // struct out of a `Result` cost a copy per call.
+    let mut scaled = Scaled::<NV, NU, NR>::zeroed(n_v, n_u);
     scaled.load(problem, settings.gamma)?;
     scaled.solve(problem, settings.max_iter)
 }
@@ -415,48 +440,50 @@ fn sumsq(x: &[f64]) -> f64 {
 
 /// Work space of the free subproblem: its solution and its factorisation (zeroed once per call;
 /// each solve writes the block it uses).
-struct Work {
-    x: [f64; MAX_INPUTS],
+struct Work<const NU: usize, const NR: usize> {
+    x: [f64; NU],
     /// The right-hand side, `Q^T d` after the factorisation.
-    c: [f64; MAX_ROWS],
+    c: [f64; NR],
     /// Householder vectors below (and on) the diagonal, `R` above it, column-major.
-    q: [[f64; MAX_ROWS]; MAX_INPUTS],
-    taus: [f64; MAX_INPUTS],
+    q: [[f64; NR]; NU],
+    taus: [f64; NU],
     /// Row order of the factorisation: entry `pos` is row `r` (`< n_v` top, else Wu of free).
-    order: [usize; MAX_ROWS],
+    order: [usize; NR],
 }
 
 /// The stacked problem `A`, `b` and the norms the tolerances need.
-struct Scaled {
+struct Scaled<const NV: usize, const NU: usize, const NR: usize> {
     n_v: usize,
     n_u: usize,
     /// Top block of `A`, `sqrt(gamma) wv_j g_ji`, row-major.
-    a: [[f64; MAX_INPUTS]; MAX_OBJECTIVES],
+    a: [[f64; NU]; NV],
     /// Top block of `b`, `sqrt(gamma) wv_j v_j`.
-    b: [f64; MAX_OBJECTIVES],
-    wu: [f64; MAX_INPUTS],
+    b: [f64; NV],
+    wu: [f64; NU],
     /// Bottom block of `b`, `wu_i u_p_i`.
-    wu_up: [f64; MAX_INPUTS],
-    lo: [f64; MAX_INPUTS],
-    hi: [f64; MAX_INPUTS],
+    wu_up: [f64; NU],
+    lo: [f64; NU],
+    hi: [f64; NU],
     /// `||A_i||_2^2`, squared column norms of `A`.
-    col_norm2: [f64; MAX_INPUTS],
+    col_norm2: [f64; NU],
 }
 
 // The numerical kernels index several arrays with one index; range loops read best there.
 #[allow(clippy::needless_range_loop)]
-impl Scaled {
+impl<const NV: usize, const NU: usize, const NR: usize> Scaled<NV, NU, NR> {
     fn zeroed(n_v: usize, n_u: usize) -> Self {
+        const { assert!(NR == NV + NU) };
+        debug_assert!(n_v <= NV && n_u <= NU);
         Self {
             n_v,
             n_u,
-            a: [[0.0; MAX_INPUTS]; MAX_OBJECTIVES],
-            b: [0.0; MAX_OBJECTIVES],
-            wu: [0.0; MAX_INPUTS],
-            wu_up: [0.0; MAX_INPUTS],
-            lo: [0.0; MAX_INPUTS],
-            hi: [0.0; MAX_INPUTS],
-            col_norm2: [0.0; MAX_INPUTS],
+            a: [[0.0; NU]; NV],
+            b: [0.0; NV],
+            wu: [0.0; NU],
+            wu_up: [0.0; NU],
+            lo: [0.0; NU],
+            hi: [0.0; NU],
+            col_norm2: [0.0; NU],
         }
     }
 
@@ -467,6 +494,7 @@ impl Scaled {
     /// finds nothing), the bounds for order and the weights for sign. Only if that screen fails
     /// does [`check_values`] run, to name the first offender as checking the arguments one by
     /// one would. Then the magnitude limits ([`MAX_MAGNITUDE`]).
+    #[inline(always)]
     fn load(&mut self, p: &WlsProblem<'_>, gamma: f64) -> Result<(), WlsError> {
         let (n_v, n_u) = (self.n_v, self.n_u);
         let sg = gamma.sqrt();
@@ -558,12 +586,7 @@ impl Scaled {
 
     /// Residual `d = b - A u`: top `n_v` entries in `dt`, bottom `n_u` in `db`.
     #[inline]
-    fn residual(
-        &self,
-        u: &[f64; MAX_INPUTS],
-        dt: &mut [f64; MAX_OBJECTIVES],
-        db: &mut [f64; MAX_INPUTS],
-    ) {
+    fn residual(&self, u: &[f64; NU], dt: &mut [f64; NV], db: &mut [f64; NU]) {
         for j in 0..self.n_v {
             let row = &self.a[j];
             let mut acc = self.b[j];
@@ -577,11 +600,12 @@ impl Scaled {
         }
     }
 
+    #[inline(always)]
     fn solve(&self, p: &WlsProblem<'_>, max_iter: usize) -> Result<WlsSolution, WlsError> {
         let (n_v, n_u) = (self.n_v, self.n_u);
-        let mut u = [0.0; MAX_INPUTS];
+        let mut u = [0.0; NU];
         // Working set: 0 free, -1 at the lower bound, +1 at the upper bound.
-        let mut ws = [0i8; MAX_INPUTS];
+        let mut ws = [0i8; NU];
         match p.u_init {
             Some(u0) => {
                 for i in 0..n_u {
@@ -612,23 +636,23 @@ impl Scaled {
             }
         }
 
-        let mut dt = [0.0; MAX_OBJECTIVES];
-        let mut db = [0.0; MAX_INPUTS];
-        let mut rhs = [0.0; MAX_OBJECTIVES];
+        let mut dt = [0.0; NV];
+        let mut db = [0.0; NU];
+        let mut rhs = [0.0; NV];
         let mut work = Work {
-            x: [0.0; MAX_INPUTS],
-            c: [0.0; MAX_ROWS],
-            q: [[0.0; MAX_ROWS]; MAX_INPUTS],
-            taus: [0.0; MAX_INPUTS],
-            order: [0; MAX_ROWS],
+            x: [0.0; NU],
+            c: [0.0; NR],
+            q: [[0.0; NR]; NU],
+            taus: [0.0; NU],
+            order: [0; NR],
         };
         // Anti-cycling: the input released at the last multiplier check, and one that must not
         // be released at the next (it was released and at once blocked again with a zero step:
         // its multiplier's sign was rounding noise).
         let mut last_released = usize::MAX;
         let mut keep = usize::MAX;
-        let mut free_buf = [0usize; MAX_INPUTS];
-        let mut fixed_buf = [0usize; MAX_INPUTS];
+        let mut free_buf = [0usize; NU];
+        let mut fixed_buf = [0usize; NU];
         let mut iterations = 0;
         let mut converged = false;
         let rows = (n_v + n_u) as f64;
@@ -788,6 +812,8 @@ impl Scaled {
 
         self.residual(&u, &mut dt, &mut db);
         let cost = sumsq(&dt[..n_v]) + sumsq(&db[..n_u]);
+        // The solution has the full capacity whatever the work space's; entries from `n_u` on
+        // stay 0 and `Free`, as before.
         let mut saturation = [Saturation::Free; MAX_INPUTS];
         for i in 0..n_u {
             if self.lo[i] == self.hi[i] {
@@ -806,8 +832,10 @@ impl Scaled {
                 _ => Saturation::Free,
             };
         }
+        let mut u_out = [0.0; MAX_INPUTS];
+        u_out[..n_u].copy_from_slice(&u[..n_u]);
         Ok(WlsSolution {
-            u,
+            u: u_out,
             saturation,
             n_u,
             iterations,
@@ -822,12 +850,41 @@ impl Scaled {
     /// `work.x[i]` for the free `i`, and keeps the factorisation for [`Self::free_residual`] and
     /// [`Self::perp_norm`]. Fails if the condition estimate
     /// `max|R_kk| / min|R_kk|` exceeds [`MAX_CONDITION`].
+    #[inline(always)]
     fn solve_free(
         &self,
         free: &[usize],
-        dt: &[f64; MAX_OBJECTIVES],
-        db: &[f64; MAX_INPUTS],
-        work: &mut Work,
+        dt: &[f64; NV],
+        db: &[f64; NU],
+        work: &mut Work<NU, NR>,
+    ) -> Result<(), WlsError> {
+        // For the small work spaces (the loops' shapes), one copy of the factorisation per
+        // number of free inputs: with `free.len()` a constant the compiler unrolls the QR's
+        // loops completely (same operations, same order). The general work space keeps one copy.
+        if NU <= 4 {
+            match free.len() {
+                0 => Ok(()),
+                1 => self.solve_free_sized(&free[..1], dt, db, work),
+                2 => self.solve_free_sized(&free[..2], dt, db, work),
+                3 => self.solve_free_sized(&free[..3], dt, db, work),
+                4 => self.solve_free_sized(&free[..4], dt, db, work),
+                // Not reached (at most `NU` inputs are free); the compiler removes it.
+                _ => self.solve_free_sized(free, dt, db, work),
+            }
+        } else {
+            self.solve_free_sized(free, dt, db, work)
+        }
+    }
+
+    /// [`Self::solve_free`]; inlined into each of its calls so that a constant `free.len()`
+    /// reaches the loops.
+    #[inline(always)]
+    fn solve_free_sized(
+        &self,
+        free: &[usize],
+        dt: &[f64; NV],
+        db: &[f64; NU],
+        work: &mut Work<NU, NR>,
     ) -> Result<(), WlsError> {
         let Work {
             x: x_out,
@@ -846,7 +903,7 @@ impl Scaled {
         // Row order by decreasing max-norm over the free columns: stable insertion sort
         // (m <= 16) that moves the keys along with the rows, so no comparison looks a key up
         // through `order`.
-        let mut sorted = [0.0f64; MAX_ROWS];
+        let mut sorted = [0.0f64; NR];
         for r in 0..m {
             let key = if r < n_v {
                 let row = &self.a[r];
@@ -869,7 +926,7 @@ impl Scaled {
         for (c, &r) in c[..m].iter_mut().zip(&order[..m]) {
             *c = if r < n_v { dt[r] } else { db[free[r - n_v]] };
         }
-        let mut norm2 = [0.0f64; MAX_INPUTS];
+        let mut norm2 = [0.0f64; NU];
         for (k, ((col, &i), n2)) in q.iter_mut().zip(free).zip(&mut norm2).enumerate() {
             let col = &mut col[..m];
             for (x, &r) in col.iter_mut().zip(&order[..m]) {
@@ -888,11 +945,11 @@ impl Scaled {
         // `norm2[j]` is the squared norm of column j in rows k..m, computed as the previous
         // step's reflection produced those entries: the same sum in the same order as computing
         // it afresh here, so exact (no downdating of norms, hence no safeguard needed).
-        let mut perm = [0usize; MAX_INPUTS];
+        let mut perm = [0usize; NU];
         for (k, p) in perm[..n_f].iter_mut().enumerate() {
             *p = k;
         }
-        let mut rdiag = [0.0f64; MAX_INPUTS];
+        let mut rdiag = [0.0f64; NU];
         for k in 0..n_f {
             // Pivot: the largest remaining column (the first of equals).
             let mut best = k;
@@ -957,7 +1014,7 @@ impl Scaled {
         }
 
         // Back substitution R x = c; x_out[free[perm[k]]] = x[k].
-        let mut x = [0.0f64; MAX_INPUTS];
+        let mut x = [0.0f64; NU];
         for k in (0..n_f).rev() {
             let mut acc = c[k];
             for j in k + 1..n_f {
@@ -985,13 +1042,37 @@ impl Scaled {
     /// O(sqrt(gamma))): it keeps the row-wise accuracy of the factorisation, which is what makes
     /// the multipliers trustworthy at gamma = 1e10. Only the multiplier check needs it, so it is
     /// not part of every solve.
+    #[inline(always)]
     fn free_residual(
         &self,
         free: &[usize],
-        rhs: &[f64; MAX_OBJECTIVES],
-        work: &Work,
-        dt: &mut [f64; MAX_OBJECTIVES],
-        db: &mut [f64; MAX_INPUTS],
+        rhs: &[f64; NV],
+        work: &Work<NU, NR>,
+        dt: &mut [f64; NV],
+        db: &mut [f64; NU],
+    ) {
+        // One copy per number of free inputs for the small work spaces, as in `solve_free`.
+        if NU <= 4 {
+            match free.len() {
+                1 => self.free_residual_sized(&free[..1], rhs, work, dt, db),
+                2 => self.free_residual_sized(&free[..2], rhs, work, dt, db),
+                3 => self.free_residual_sized(&free[..3], rhs, work, dt, db),
+                4 => self.free_residual_sized(&free[..4], rhs, work, dt, db),
+                _ => self.free_residual_sized(free, rhs, work, dt, db),
+            }
+        } else {
+            self.free_residual_sized(free, rhs, work, dt, db)
+        }
+    }
+
+    #[inline(always)]
+    fn free_residual_sized(
+        &self,
+        free: &[usize],
+        rhs: &[f64; NV],
+        work: &Work<NU, NR>,
+        dt: &mut [f64; NV],
+        db: &mut [f64; NU],
     ) {
         let (n_v, n_f) = (self.n_v, free.len());
         if n_f == 0 {
@@ -999,7 +1080,7 @@ impl Scaled {
             return;
         }
         let m = n_v + n_f;
-        let mut w = [0.0f64; MAX_ROWS];
+        let mut w = [0.0f64; NR];
         w[n_f..m].copy_from_slice(&work.c[n_f..m]);
         for k in (0..n_f).rev() {
             reflect(&work.q[k][k..m], work.taus[k], &mut w[k..m]);
@@ -1018,10 +1099,10 @@ impl Scaled {
     /// input's own `Wu` row, which no free column touches). It scales how far releasing `i` can
     /// lower the cost (`lambda_i^2 / ||P A_i||^2` to first order) and how much rounding noise
     /// the data put on `lambda_i`. `work` holds the factorisation of the `n_f` free columns.
-    fn perp_norm(&self, i: usize, n_f: usize, work: &Work) -> f64 {
+    fn perp_norm(&self, i: usize, n_f: usize, work: &Work<NU, NR>) -> f64 {
         let n_v = self.n_v;
         let m = n_v + n_f;
-        let mut y = [0.0f64; MAX_ROWS];
+        let mut y = [0.0f64; NR];
         if n_f == 0 {
             for j in 0..n_v {
                 y[j] = self.a[j][i];
@@ -1268,6 +1349,51 @@ mod tests {
             &[1.6e308],
         );
         assert!(matches!(e(&p), WlsError::BadlyScaled { .. }));
+    }
+
+    #[test]
+    fn fixed_shape_paths_match_the_general_path_bit_for_bit() {
+        // The 3 x 3 and 3 x 4 copies against the general work space on random problems (some
+        // bounds collapsed or cut so that inputs saturate, warm and cold starts): identical bits
+        // in u, cost, saturation, iterations, or the same error.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let s = WlsSettings::default();
+        for n_u in [3, 4] {
+            for case in 0..2000 {
+                let g: Vec<f64> = (0..3 * n_u).map(|_| 10.0 * rnd()).collect();
+                let v: Vec<f64> = (0..3).map(|_| 30.0 * rnd()).collect();
+                let wv: Vec<f64> = (0..3).map(|_| 1.5 + rnd()).collect();
+                let wu: Vec<f64> = (0..n_u).map(|_| 1.5 + rnd()).collect();
+                let mut u_min: Vec<f64> = (0..n_u).map(|_| -0.5 + 0.4 * rnd()).collect();
+                let u_max: Vec<f64> = (0..n_u).map(|_| 0.5 + 0.4 * rnd()).collect();
+                if case % 7 == 0 {
+                    u_min[case % n_u] = u_max[case % n_u];
+                }
+                let u_pref: Vec<f64> = (0..n_u).map(|_| 0.3 * rnd()).collect();
+                let u0: Vec<f64> = (0..n_u).map(|_| rnd()).collect();
+                let p = WlsProblem {
+                    u_init: if case % 2 == 0 { Some(&u0) } else { None },
+                    ..problem(&g, 3, n_u, &v, &u_min, &u_max, &wv, &wu, &u_pref)
+                };
+                let general = alloc::<MAX_OBJECTIVES, MAX_INPUTS, MAX_ROWS>(&p, &s, 3, n_u);
+                let fixed = wls_alloc(&p, &s);
+                match (general, fixed) {
+                    (Ok(a), Ok(b)) => {
+                        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(a.u()), bits(b.u()), "{n_u} {case}");
+                        assert_eq!(a.cost.to_bits(), b.cost.to_bits(), "{n_u} {case}");
+                        assert_eq!(a, b, "{n_u} {case}");
+                    }
+                    (a, b) => assert_eq!(a, b, "{n_u} {case}"),
+                }
+            }
+        }
     }
 
     #[test]
