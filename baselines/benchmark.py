@@ -46,7 +46,7 @@ FIELDS = (
 
 
 def task_label(task: str) -> str:
-    """A task's name as a file-name part: a TOML path (``--task my/tasks/gusty.toml``) by its stem."""
+    """A task's name as a file-name part: a TOML path (``--task tasks/gusty.toml``) by its stem."""
     if task.endswith(".toml") or os.sep in task:
         return os.path.splitext(os.path.basename(task))[0]
     return task

@@ -193,5 +193,6 @@ def test_config_folder_controller_is_flown(tmp_path):
     vec.close()
     assert np.array_equal(vobs[0], moved)
     (tmp_path / "controller.toml").write_text(text.replace("rate_hz = 500.0", "rate_hz = -5.0"))
-    with pytest.raises(ValueError, match=r"controller\.toml.*loop\.rate_hz|loop\.rate_hz.*controller\.toml"):
+    with pytest.raises(ValueError) as err:
         gym.make("AOSoar-v0", task="default", config=tmp_path)
+    assert "controller.toml" in str(err.value) and "loop.rate_hz" in str(err.value)

@@ -451,7 +451,7 @@ fn fly<'py>(
     let ctx = context(config)?;
     let setup = Setup {
         plant: ctx.config.clone(),
-        controller: ctx.controller.clone(),
+        controller: ctx.controller,
         wind: ctx.builtin.clone(),
         jet_speed_mps: Schedule::constant(wind_speed),
         slope_deg: Schedule::constant(slope_deg),
@@ -609,7 +609,7 @@ impl EnvCore {
                 aosoar_flight::Episode::new(
                     task,
                     ctx.config.clone(),
-                    ctx.controller.clone(),
+                    ctx.controller,
                     ctx.builtin.clone(),
                     seed,
                     turbulence,
@@ -797,7 +797,7 @@ impl VecEnvCore {
         let mut batch = aosoar_flight::batch::Batch::new(
             task,
             ctx.config.clone(),
-            ctx.controller.clone(),
+            ctx.controller,
             ctx.builtin.clone(),
             turbulence,
             mode,
