@@ -33,12 +33,13 @@ pub fn alpha_beta(v_air_b: &Vector3<f64>) -> (f64, f64, f64) {
     (airspeed, alpha, beta)
 }
 
-/// Blend factor of Beard & McLain eq. 4.10: 0 in attached flow, 1 far past stall.
-fn stall_blend(alpha: f64, alpha0: f64, m: f64) -> f64 {
+/// Blend factor of Beard & McLain eq. 4.10: 0 in attached flow, 1 far past stall; `c` is
+/// e^{M alpha0}, a constant of the aircraft (taken once per flight on the hot path).
+#[inline]
+fn stall_blend(alpha: f64, c: f64, m: f64) -> f64 {
     // One exponential: a = e^{-M(alpha - alpha0)} = c / e, b = e^{M(alpha + alpha0)} = c e with
     // e = e^{M alpha}, c = e^{M alpha0}.
     let e = (m * alpha).exp();
-    let c = (m * alpha0).exp();
     let (a, b) = (c / e, c * e);
     if !a.is_finite() || !b.is_finite() {
         return 1.0;
@@ -48,13 +49,21 @@ fn stall_blend(alpha: f64, alpha0: f64, m: f64) -> f64 {
 
 /// Lift and drag coefficients at `alpha` (no rate or control terms), for polars and trim.
 pub fn static_cl_cd(c: &AeroCoefficients, alpha: f64, cl_extra: f64) -> (f64, f64) {
-    cl_cd(c, alpha, alpha.sin_cos(), cl_extra)
+    let exp_m_alpha0 = (c.stall_blend_per_rad * c.stall_alpha_rad).exp();
+    let sigma = stall_blend(alpha, exp_m_alpha0, c.stall_blend_per_rad);
+    cl_cd(c, sigma, alpha, alpha.sin_cos(), cl_extra)
 }
 
-/// `static_cl_cd` with sin and cos of alpha given (the hot path has them from the velocity).
+/// `static_cl_cd` with the stall blend and sin and cos of alpha given (the hot path has the
+/// blend from the flight's constants and sin and cos from the velocity).
 #[inline]
-fn cl_cd(c: &AeroCoefficients, alpha: f64, (s, co): (f64, f64), cl_extra: f64) -> (f64, f64) {
-    let sigma = stall_blend(alpha, c.stall_alpha_rad, c.stall_blend_per_rad);
+fn cl_cd(
+    c: &AeroCoefficients,
+    sigma: f64,
+    alpha: f64,
+    (s, co): (f64, f64),
+    cl_extra: f64,
+) -> (f64, f64) {
     let cl_attached = c.cl0 + c.cl_alpha_per_rad * alpha + cl_extra;
     let cl_plate = 2.0 * s.signum() * s * s * co;
     let cl = (1.0 - sigma) * cl_attached + sigma * cl_plate;
@@ -81,60 +90,112 @@ pub fn airframe_wrench(
     omega_air_b: &Vector3<f64>,
     s: &Surfaces,
 ) -> Wrench {
-    let (airspeed, alpha, beta) = alpha_beta(v_air_b);
-    if airspeed < MIN_AIRSPEED_MPS {
-        return Wrench {
-            force: Vector3::zeros(),
-            moment: Vector3::zeros(),
-        };
+    Airframe::new(c, g, rho).wrench(v_air_b, omega_air_b, s)
+}
+
+/// The airframe of one aircraft in air of one density, with the products of constants that
+/// `airframe_wrench` needs taken once (the plant keeps one per flight and evaluates it four times
+/// a tick).
+#[derive(Debug, Clone)]
+pub struct Airframe {
+    c: AeroCoefficients,
+    span_m: f64,
+    mean_chord_m: f64,
+    /// 1/2 rho S: the dynamic pressure times the wing area per airspeed squared, kg/m.
+    half_rho_area: f64,
+    /// e^{M alpha0} of the stall blend.
+    exp_m_alpha0: f64,
+}
+
+impl Airframe {
+    pub fn new(c: &AeroCoefficients, g: &WingGeometry, rho: f64) -> Self {
+        Self {
+            c: c.clone(),
+            span_m: g.span_m,
+            mean_chord_m: g.mean_chord_m,
+            half_rho_area: 0.5 * rho * g.wing_area_m2,
+            exp_m_alpha0: (c.stall_blend_per_rad * c.stall_alpha_rad).exp(),
+        }
     }
-    let qbar_s = 0.5 * rho * airspeed * airspeed * g.wing_area_m2;
-    let half_over_v = 0.5 / airspeed;
-    let half_span_over_v = g.span_m * half_over_v;
-    let half_chord_over_v = g.mean_chord_m * half_over_v;
-    let (p_hat, q_hat, r_hat) = (
-        omega_air_b.x * half_span_over_v,
-        omega_air_b.y * half_chord_over_v,
-        omega_air_b.z * half_span_over_v,
-    );
-    let aileron = 0.5 * (s.aileron_left - s.aileron_right);
-    let flap = 0.5 * (s.aileron_left + s.aileron_right);
 
-    let cl_extra = c.cl_q * q_hat + c.cl_de_per_rad * s.elevator + c.cl_flap_per_rad * flap;
-    // sin and cos of alpha straight from the velocity's x-z components (no trigonometry).
-    // (sqrt, not hypot: airspeeds are far from overflow, and hypot's care costs ~10 ns.)
-    let uw = (v_air_b.x * v_air_b.x + v_air_b.z * v_air_b.z).sqrt();
-    let (sa, ca) = if uw > 0.0 {
-        (v_air_b.z / uw, v_air_b.x / uw)
-    } else {
-        (0.0, 1.0)
-    };
-    let (cl, cd) = cl_cd(c, alpha, (sa, ca), cl_extra);
-    let cy = c.cy_beta_per_rad * beta + c.cy_dr_per_rad * s.rudder;
+    /// `airframe_wrench` of this airframe.
+    #[inline]
+    pub fn wrench(
+        &self,
+        v_air_b: &Vector3<f64>,
+        omega_air_b: &Vector3<f64>,
+        s: &Surfaces,
+    ) -> Wrench {
+        let c = &self.c;
+        // |v|^2 from the x-z part that sin and cos of alpha need anyway (`alpha_beta` inline).
+        let uw2 = v_air_b.x * v_air_b.x + v_air_b.z * v_air_b.z;
+        let airspeed2 = uw2 + v_air_b.y * v_air_b.y;
+        let airspeed = airspeed2.sqrt();
+        if airspeed < MIN_AIRSPEED_MPS {
+            return Wrench {
+                force: Vector3::zeros(),
+                moment: Vector3::zeros(),
+            };
+        }
+        // The transcendentals first, back to back: few values are live across the libm calls
+        // (each call spills every live float register).
+        let alpha = v_air_b.z.atan2(v_air_b.x);
+        let sigma = stall_blend(alpha, self.exp_m_alpha0, c.stall_blend_per_rad);
+        let beta = if airspeed > MIN_AIRSPEED_MPS {
+            (v_air_b.y / airspeed).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        };
+        let qbar_s = self.half_rho_area * airspeed2;
+        let half_over_v = 0.5 / airspeed;
+        let half_span_over_v = self.span_m * half_over_v;
+        let half_chord_over_v = self.mean_chord_m * half_over_v;
+        let (p_hat, q_hat, r_hat) = (
+            omega_air_b.x * half_span_over_v,
+            omega_air_b.y * half_chord_over_v,
+            omega_air_b.z * half_span_over_v,
+        );
+        let aileron = 0.5 * (s.aileron_left - s.aileron_right);
+        let flap = 0.5 * (s.aileron_left + s.aileron_right);
 
-    let roll = c.cl_beta_per_rad * beta
-        + c.cl_p * p_hat
-        + c.cl_r * r_hat
-        + c.cl_da_per_rad * aileron
-        + c.cl_dr_per_rad * s.rudder;
-    let pitch = c.cm0 + c.cm_alpha_per_rad * alpha + c.cm_q * q_hat + c.cm_de_per_rad * s.elevator;
-    let yaw = c.cn_beta_per_rad * beta
-        + c.cn_p * p_hat
-        + c.cn_r * r_hat
-        + c.cn_da_per_rad * aileron
-        + c.cn_dr_per_rad * s.rudder;
+        let cl_extra = c.cl_q * q_hat + c.cl_de_per_rad * s.elevator + c.cl_flap_per_rad * flap;
+        // sin and cos of alpha straight from the velocity's x-z components (no trigonometry).
+        // (sqrt, not hypot: airspeeds are far from overflow, and hypot's care costs ~10 ns.)
+        let uw = uw2.sqrt();
+        let (sa, ca) = if uw > 0.0 {
+            (v_air_b.z / uw, v_air_b.x / uw)
+        } else {
+            (0.0, 1.0)
+        };
+        let (cl, cd) = cl_cd(c, sigma, alpha, (sa, ca), cl_extra);
+        let cy = c.cy_beta_per_rad * beta + c.cy_dr_per_rad * s.rudder;
 
-    // Lift is normal to the air-relative velocity in the x-z plane, drag along it.
-    let fx = qbar_s * (-cd * ca + cl * sa);
-    let fz = qbar_s * (-cd * sa - cl * ca);
-    let fy = qbar_s * cy;
-    Wrench {
-        force: Vector3::new(fx, fy, fz),
-        moment: Vector3::new(
-            qbar_s * g.span_m * roll,
-            qbar_s * g.mean_chord_m * pitch,
-            qbar_s * g.span_m * yaw,
-        ),
+        let roll = c.cl_beta_per_rad * beta
+            + c.cl_p * p_hat
+            + c.cl_r * r_hat
+            + c.cl_da_per_rad * aileron
+            + c.cl_dr_per_rad * s.rudder;
+        let pitch =
+            c.cm0 + c.cm_alpha_per_rad * alpha + c.cm_q * q_hat + c.cm_de_per_rad * s.elevator;
+        let yaw = c.cn_beta_per_rad * beta
+            + c.cn_p * p_hat
+            + c.cn_r * r_hat
+            + c.cn_da_per_rad * aileron
+            + c.cn_dr_per_rad * s.rudder;
+
+        // Lift is normal to the air-relative velocity in the x-z plane, drag along it.
+        let fx = qbar_s * (-cd * ca + cl * sa);
+        let fz = qbar_s * (-cd * sa - cl * ca);
+        let fy = qbar_s * cy;
+        let qbar_sb = qbar_s * self.span_m;
+        Wrench {
+            force: Vector3::new(fx, fy, fz),
+            moment: Vector3::new(
+                qbar_sb * roll,
+                qbar_s * self.mean_chord_m * pitch,
+                qbar_sb * yaw,
+            ),
+        }
     }
 }
 

@@ -2,14 +2,13 @@
 //! the body, and its mass model.
 
 use crate::actuators::Actuators;
-use crate::aero::{Wrench, airframe_wrench};
+use crate::aero::{Airframe, Wrench};
 use crate::config::AircraftConfig;
-use crate::propulsion::propeller;
+use crate::propulsion::Propeller;
 use crate::rigid_body::MassModel;
 use nalgebra::Vector3;
 
 /// Total force and moment (body frame) for the air-relative velocity and rates.
-#[inline]
 pub fn total_wrench(
     a: &AircraftConfig,
     rho: f64,
@@ -17,19 +16,41 @@ pub fn total_wrench(
     omega_air_b: &Vector3<f64>,
     act: &Actuators,
 ) -> Wrench {
-    let mut w = airframe_wrench(
-        &a.aero,
-        &a.geometry,
-        rho,
-        v_air_b,
-        omega_air_b,
-        &act.surfaces,
-    );
-    let (thrust, torque) = propeller(&a.propulsion, rho, act.throttle, v_air_b.x);
-    w.force.x += thrust;
-    // The propeller turns clockwise seen from behind: its reaction rolls the airframe left.
-    w.moment.x -= torque;
-    w
+    Aircraft::new(a, rho).wrench(v_air_b, omega_air_b, act)
+}
+
+/// Airframe and propeller of one aircraft in air of one density, their constants taken once:
+/// what the plant evaluates four times a tick.
+#[derive(Debug, Clone)]
+pub struct Aircraft {
+    airframe: Airframe,
+    propeller: Propeller,
+}
+
+impl Aircraft {
+    pub fn new(a: &AircraftConfig, rho: f64) -> Self {
+        Self {
+            airframe: Airframe::new(&a.aero, &a.geometry, rho),
+            propeller: Propeller::new(&a.propulsion, rho),
+        }
+    }
+
+    /// `total_wrench` of this aircraft.
+    #[inline]
+    pub fn wrench(
+        &self,
+        v_air_b: &Vector3<f64>,
+        omega_air_b: &Vector3<f64>,
+        act: &Actuators,
+    ) -> Wrench {
+        // The propeller first: two values live across the airframe's libm calls, not six.
+        let (thrust, torque) = self.propeller.thrust_torque(act.throttle, v_air_b.x);
+        let mut w = self.airframe.wrench(v_air_b, omega_air_b, &act.surfaces);
+        w.force.x += thrust;
+        // The propeller turns clockwise seen from behind: its reaction rolls the airframe left.
+        w.moment.x -= torque;
+        w
+    }
 }
 
 pub fn mass_model(a: &AircraftConfig, gravity_mps2: f64) -> MassModel {

@@ -5,7 +5,7 @@
 //! sensor readings.
 
 use crate::actuators::{ActuatorCommand, ActuatorModel, Actuators};
-use crate::aircraft::{mass_model, total_wrench};
+use crate::aircraft::{Aircraft, mass_model};
 use crate::config::PlantConfig;
 use crate::rigid_body::{RigidBodyState, rk4_step, tunnel_to_ned};
 use crate::sensors::{SensorReadings, SensorTruth, Sensors};
@@ -59,6 +59,8 @@ pub struct WindAtAircraft {
 
 pub struct Plant {
     config: Arc<PlantConfig>,
+    /// The airframe and propeller with their constants taken once (the config does not change).
+    aircraft: Aircraft,
     mass: crate::rigid_body::MassModel,
     actuator_model: ActuatorModel,
     wind: WindSampler,
@@ -103,6 +105,7 @@ impl Plant {
         let a = &config.aircraft;
         let world = World::new(&config.tunnel, &a.collider, slope_deg)?;
         let mut plant = Self {
+            aircraft: Aircraft::new(a, config.simulation.air_density_kgm3),
             mass: mass_model(a, config.simulation.gravity_mps2),
             actuator_model: ActuatorModel::new(&a.actuators, dt_s),
             wind: wind.sampler(),
@@ -218,13 +221,8 @@ impl Plant {
             .attitude_nb
             .inverse_transform_vector(&tunnel_to_ned(&v_air_t));
         let omega_air_b = s.omega_b - air.rotation_b;
-        total_wrench(
-            &self.config.aircraft,
-            self.config.simulation.air_density_kgm3,
-            &v_air_b,
-            &omega_air_b,
-            &self.actuators,
-        )
+        self.aircraft
+            .wrench(&v_air_b, &omega_air_b, &self.actuators)
     }
 
     /// Read the sensors at the current state; `force_b` is the body force the accelerometer
@@ -259,7 +257,7 @@ impl Plant {
         }
         self.actuator_model.step(&mut self.actuators, command);
         let air = self.sample_wind();
-        let mass = self.mass;
+        let mass = &self.mass;
         // RK4's stage weights 1, 2, 2, 1 (/6) also give the mean force over the tick.
         let mut stage = 0;
         let mut mean_force_b = Vector3::zeros();

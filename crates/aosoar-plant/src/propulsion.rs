@@ -47,40 +47,77 @@ pub fn propeller(
     throttle: f64,
     axial_airspeed_mps: f64,
 ) -> (f64, f64) {
-    let d = p.diameter_m;
-    let v = axial_airspeed_mps.max(0.0);
-    let n = throttle.clamp(0.0, 1.0) * p.max_rev_per_s;
+    Propeller::new(p, rho).thrust_torque(throttle, axial_airspeed_mps)
+}
 
-    // Driven thrust: the C_T(J) curve down to zero thrust; beyond it the ESC freewheels.
-    let (mut thrust, mut torque) = (0.0, 0.0);
-    if n > 0.0 {
-        let j = v / (n * d);
-        let shape = 1.0 - (j / p.j_zero_thrust).powi(2);
-        if shape > 0.0 {
-            let n2 = rho * n * n;
-            thrust = n2 * d.powi(4) * p.ct0 * shape;
-            torque = n2 * d.powi(5) * p.cq0 * shape;
+/// The propeller of one aircraft in air of one density, with the products of constants that
+/// `propeller` needs taken once (the plant keeps one per flight and evaluates it four times a
+/// tick).
+#[derive(Debug, Clone)]
+pub struct Propeller {
+    p: PropulsionParams,
+    /// J_0 D: the advance per revolution at zero thrust, m.
+    j0_d: f64,
+    /// rho D^4 C_T0 and rho D^5 C_Q0: thrust and torque per (rev/s)^2 at J = 0.
+    thrust_per_n2: f64,
+    torque_per_n2: f64,
+    /// 1/2 rho (pi D^2/4) cd_windmill: the idle rotor's drag per airspeed squared, kg/m.
+    windmill_drag_per_v2: f64,
+}
+
+impl Propeller {
+    pub fn new(p: &PropulsionParams, rho: f64) -> Self {
+        let d = p.diameter_m;
+        let disk_area = std::f64::consts::PI * d * d / 4.0;
+        Self {
+            p: p.clone(),
+            j0_d: p.j_zero_thrust * d,
+            thrust_per_n2: rho * d.powi(4) * p.ct0,
+            torque_per_n2: rho * d.powi(5) * p.cq0,
+            windmill_drag_per_v2: 0.5 * rho * disk_area * p.cd_windmill,
         }
     }
 
-    // Windmilling drag of the idle rotor, fading out as the motor drives the rotor up to the
-    // zero-thrust speed n_0 = V / (J_0 D), where the driven thrust takes over: the drag left is
-    // (1 - (n/n_0)^a)^b, continuous and monotone in throttle, with no dead band between
-    // windmilling and thrust. (a, b) = (1, 2) unloads the rotor fastest at zero throttle;
-    // a > 1 makes the first percent of throttle do little, as when the ESC freewheels below the
-    // speed at which the airflow already spins the rotor.
-    let onset = windmill_onset(p, v);
-    if onset > 0.0 && v > 0.0 {
-        let n_zero_thrust = v / (p.j_zero_thrust * d);
-        let speed = (n / n_zero_thrust).min(1.0);
-        let left = pow(
-            (1.0 - pow(speed, p.windmill_unload_speed_exponent)).max(0.0),
-            p.windmill_unload_exponent,
-        );
-        let disk_area = std::f64::consts::PI * d * d / 4.0;
-        thrust -= onset * 0.5 * rho * v * v * disk_area * p.cd_windmill * left;
+    /// `propeller` of this propeller.
+    #[inline]
+    pub fn thrust_torque(&self, throttle: f64, axial_airspeed_mps: f64) -> (f64, f64) {
+        let p = &self.p;
+        let v = axial_airspeed_mps.max(0.0);
+        let n = throttle.clamp(0.0, 1.0) * p.max_rev_per_s;
+
+        // Driven thrust: the C_T(J) curve down to zero thrust; beyond it the ESC freewheels.
+        // With J = V/(n D), the shape 1 - (J/J_0)^2 is 1 - (V/(n J_0 D))^2.
+        let (mut thrust, mut torque) = (0.0, 0.0);
+        if n > 0.0 {
+            let j_over_j0 = v / (n * self.j0_d);
+            let shape = 1.0 - j_over_j0 * j_over_j0;
+            if shape > 0.0 {
+                let n2_shape = n * n * shape;
+                thrust = self.thrust_per_n2 * n2_shape;
+                torque = self.torque_per_n2 * n2_shape;
+            }
+        }
+
+        // Windmilling drag of the idle rotor, fading out as the motor drives the rotor up to the
+        // zero-thrust speed n_0 = V / (J_0 D), where the driven thrust takes over: the drag left is
+        // (1 - (n/n_0)^a)^b, continuous and monotone in throttle, with no dead band between
+        // windmilling and thrust. (a, b) = (1, 2) unloads the rotor fastest at zero throttle;
+        // a > 1 makes the first percent of throttle do little, as when the ESC freewheels below
+        // the speed at which the airflow already spins the rotor.
+        if v > 0.0 {
+            let onset = windmill_onset(p, v);
+            if onset > 0.0 {
+                // n / n_0 = n J_0 D / V.
+                let speed = (n * self.j0_d / v).min(1.0);
+                let left = pow(
+                    (1.0 - pow(speed, p.windmill_unload_speed_exponent)).max(0.0),
+                    p.windmill_unload_exponent,
+                );
+                thrust -= onset * self.windmill_drag_per_v2 * (v * v) * left;
+            }
+        }
+        (thrust, torque)
     }
-    (thrust, torque)
 }
 
 #[cfg(test)]

@@ -81,6 +81,8 @@ impl RigidBodyState {
 #[derive(Debug, Clone, Copy)]
 pub struct MassModel {
     pub mass_kg: f64,
+    /// Symmetric about the body's x-z plane (Ixy = Iyz = 0), as `new` builds it: `derivative`
+    /// relies on it.
     pub inertia: Matrix3<f64>,
     pub inertia_inv: Matrix3<f64>,
     pub gravity_mps2: f64,
@@ -111,8 +113,9 @@ impl MassModel {
         let mut acceleration_t = ned_to_tunnel(&accel_n);
         acceleration_t.z -= self.gravity_mps2;
         let w = s.omega_b;
-        let omega_dot_b = self.inertia_inv * (moment_b - w.cross(&(self.inertia * w)));
-        let attitude_rate = s.attitude_nb.into_inner() * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        let i_w = mul_symmetric_in_xz(&self.inertia, &w);
+        let omega_dot_b = mul_symmetric_in_xz(&self.inertia_inv, &(moment_b - w.cross(&i_w)));
+        let attitude_rate = quaternion_rate(s.attitude_nb.quaternion(), &w);
         StateDerivative {
             velocity_t: s.velocity_t,
             acceleration_t,
@@ -120,6 +123,36 @@ impl MassModel {
             omega_dot_b,
         }
     }
+}
+
+/// `m * v` for a matrix symmetric about the body's x-z plane (the aircraft's plane of symmetry):
+/// its xy and yz entries are zero (`MassModel::new`'s inertia, and so its inverse, exactly), and
+/// the product skips those terms, each exactly zero.
+#[inline]
+fn mul_symmetric_in_xz(m: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    debug_assert!(
+        m[(0, 1)] == 0.0 && m[(1, 0)] == 0.0 && m[(1, 2)] == 0.0 && m[(2, 1)] == 0.0,
+        "inertia symmetric about the x-z plane"
+    );
+    Vector3::new(
+        m[(0, 0)] * v.x + m[(0, 2)] * v.z,
+        m[(1, 1)] * v.y,
+        m[(2, 0)] * v.x + m[(2, 2)] * v.z,
+    )
+}
+
+/// dq/dt = q (0, w) / 2, the Hamilton product written out for the pure quaternion (its scalar
+/// part's terms are exactly zero); the factor 1/2 goes on w first, exact in binary.
+#[inline]
+fn quaternion_rate(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
+    let (a, b, c) = (0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
+    let (qw, qx, qy, qz) = (q.w, q.i, q.j, q.k);
+    Quaternion::new(
+        -qx * a - qy * b - qz * c,
+        qw * a + qy * c - qz * b,
+        qw * b + qz * a - qx * c,
+        qw * c + qx * b - qy * a,
+    )
 }
 
 /// One classical fourth-order Runge-Kutta step of `f` (Butcher 1/6, 1/3, 1/3, 1/6).
@@ -180,6 +213,26 @@ mod tests {
             (r * Vector3::y() + Vector3::y()).norm() < 1e-15,
             "right wing is -y tunnel"
         );
+    }
+
+    #[test]
+    fn inertia_and_its_inverse_keep_the_plane_of_symmetry() {
+        let m = MassModel::new(0.716, 0.05, 0.04, 0.049, 0.003, 9.81);
+        for a in [&m.inertia, &m.inertia_inv] {
+            for (i, j) in [(0, 1), (1, 0), (1, 2), (2, 1)] {
+                assert_eq!(a[(i, j)], 0.0);
+            }
+        }
+        let v = Vector3::new(0.3, -1.2, 2.5);
+        assert!((mul_symmetric_in_xz(&m.inertia_inv, &v) - m.inertia_inv * v).norm() < 1e-15);
+    }
+
+    #[test]
+    fn quaternion_rate_is_half_the_hamilton_product() {
+        let q = UnitQuaternion::from_euler_angles(0.3, -0.2, 1.1).into_inner();
+        let w = Vector3::new(0.7, -0.4, 1.9);
+        let full = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        assert!((quaternion_rate(&q, &w).coords - full.coords).norm() < 1e-15);
     }
 
     #[test]
