@@ -15,7 +15,8 @@ Actions (clipped to the action space; NaN or inf raises ``ValueError`` and chang
 * ``action_mode="absolute"``: a ``Box`` of setpoints ``(x - x_edge, z - z_edge)`` in metres over
   the task's search region, relative to the ramp's top edge (which moves with the slope).
 
-Setpoints are then clipped to the search region; one outside the jet's core is ignored.
+Setpoints are then clipped to the search region and kept the task's `clearance_m` (0.3 m) above the
+ramp and, behind its top edge, above the edge's height; one outside the jet's core is ignored.
 
 Observation (``Box(float32, (21,))``), what the aircraft itself knows, never the wind:
 motion-capture position x, y, z (m, tunnel frame); velocity estimate (m/s); roll, pitch, yaw

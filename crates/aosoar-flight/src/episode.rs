@@ -140,8 +140,23 @@ impl Episode {
         )
     }
 
+    /// The lowest setpoint height at `x` (tunnel frame, m) that keeps the task's clearance: above
+    /// the ramp's surface where the ramp is, above the top edge's height behind it.
+    pub fn floor_z(&self, x: f64) -> f64 {
+        let g = &self.flight.plant().config().tunnel;
+        let slope = self.flight.plant().slope_deg();
+        let (x_top, z_top) = g.ramp_top_edge(slope);
+        let under = if x >= x_top {
+            g.ramp_surface_z(x, slope).unwrap_or(z_top)
+        } else {
+            z_top
+        };
+        under + self.task.search_region.clearance_m
+    }
+
     /// Fly one decision towards the setpoint (x, z) (tunnel frame, m; y held at 0). The setpoint
-    /// is clipped to the search region; a non-finite one is refused and changes nothing. A
+    /// is clipped to the search region and raised to the clearance floor ([`Episode::floor_z`]);
+    /// a non-finite one is refused and changes nothing. A
     /// setpoint the flight refuses (outside the jet's core) keeps the previous one.
     pub fn step(&mut self, x: f64, z: f64) -> Result<Decision, FlightError> {
         self.step_traced(x, z, |_| {})
@@ -165,7 +180,9 @@ impl Episode {
             ));
         }
         let ((x0, x1), (z0, z1)) = self.region();
-        let sp = [x.clamp(x0, x1), 0.0, z.clamp(z0, z1)];
+        let x = x.clamp(x0, x1);
+        let z = z.clamp(z0, z1).max(self.floor_z(x).min(z1));
+        let sp = [x, 0.0, z];
         if self.flight.check_setpoint(sp).is_ok() {
             self.flight.set_setpoint(sp)?;
         }
@@ -296,6 +313,37 @@ mod tests {
         let p = Arc::new(PlantConfig::default_config());
         let w = p.builtin_wind().unwrap();
         (p, w)
+    }
+
+    /// Setpoints are kept the task's clearance above the ramp and, behind the edge, above the
+    /// edge's height; the box's own floor rules where it is higher.
+    #[test]
+    fn setpoints_keep_their_clearance_from_the_ramp_and_the_edge() {
+        let (p, w) = parts();
+        let task = Task::load("wind_sweep").unwrap();
+        let clearance = task.search_region.clearance_m;
+        assert!(clearance > 0.0);
+        let mut e =
+            Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).unwrap();
+        let (x_top, z_top) = e.flight().plant().config().tunnel.ramp_top_edge(23.2);
+        let ((_, _), (z0, _)) = e.region();
+        // Behind the edge: the edge's height plus the clearance.
+        let behind = x_top - 0.3;
+        assert!((e.floor_z(behind) - (z_top + clearance)).abs() < 1e-12);
+        // Ahead of it the ramp falls away: the floor follows the surface.
+        let ahead = x_top + 1.0;
+        let surface = e
+            .flight()
+            .plant()
+            .config()
+            .tunnel
+            .ramp_surface_z(ahead, 23.2);
+        assert!((e.floor_z(ahead) - (surface.unwrap() + clearance)).abs() < 1e-12);
+        assert!(e.floor_z(ahead) < e.floor_z(behind));
+        e.step(behind, z0 - 1.0).unwrap();
+        assert!((e.flight().setpoint()[2] - (z_top + clearance)).abs() < 1e-12);
+        e.step(ahead, z0 - 1.0).unwrap();
+        assert!((e.flight().setpoint()[2] - e.floor_z(ahead).max(z0)).abs() < 1e-12);
     }
 
     #[test]

@@ -63,6 +63,11 @@ pub struct SearchRegion {
     pub x_from_edge_m: [f64; 2],
     pub z_above_edge_m: [f64; 2],
     pub max_step_m: f64,
+    /// Setpoints stay at least this far above the ramp's surface and, behind the top edge, above
+    /// the edge's height (the crest's shear layer leaves it level), m; 0 (the default): the box
+    /// alone.
+    #[serde(default)]
+    pub clearance_m: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -224,6 +229,7 @@ impl Task {
             5.0,
         )?;
         check_positive("search_region.max_step_m", r.max_step_m, 2.0)?;
+        check_range("search_region.clearance_m", r.clearance_m, 0.0, 2.0)?;
         let c = &self.cost;
         check_range("cost.k1_per_pct", c.k1_per_pct, 0.0, 1e4)?;
         check_range("cost.k2_s_per_m", c.k2_s_per_m, 0.0, 1e4)?;
