@@ -64,18 +64,24 @@ def main(argv: list[str] | None = None) -> int:
     zero = np.zeros(2, np.float32)
     core = env._core
 
-    def rust_steps():
-        for _ in range(args.decisions):
-            core.step(0.0, 0.0)
-
-    def env_steps():
-        for _ in range(args.decisions):
-            env.step(zero)
-
-    t_rust = _best(rust_steps, 3) / args.decisions
-    t_env = _best(env_steps, 3) / args.decisions
-    print(f"decision (5 s at 500 Hz): Rust {t_rust * 1e3:.3f} ms, env.step {t_env * 1e3:.3f} ms,"
-          f" Python overhead {100 * (t_env - t_rust) / t_rust:.2f} %")  # fmt: skip
+    # One Rust decision and one env.step in turn, each timed alone (~4 ms apiece), so that the
+    # host's load drifts little within a pair; the overhead is the median of the pairs' ratios.
+    t_rust, t_env = [], []
+    for _ in range(args.decisions * args.rounds):
+        t0 = time.perf_counter()
+        core.step(0.0, 0.0)
+        t1 = time.perf_counter()
+        env.step(zero)
+        t2 = time.perf_counter()
+        t_rust.append(t1 - t0)
+        t_env.append(t2 - t1)
+    t_rust, t_env = np.array(t_rust), np.array(t_env)
+    overhead = np.median(t_env / t_rust - 1.0)
+    print(
+        f"decision (5 s at 500 Hz): Rust {np.median(t_rust) * 1e3:.3f} ms, env.step"
+        f" {np.median(t_env) * 1e3:.3f} ms (medians of {len(t_rust)} pairs in turn),"
+        f" Python overhead {100 * overhead:.2f} %"
+    )
 
     # On a shared 2-core machine one timing moves by +-30 %: measure 1 and 2 threads in turn,
     # `rounds` times, and report the median ratio (and the machine's own ceiling likewise).
