@@ -11,7 +11,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 mod common;
-use common::{Outer, THRUST_MAX_CMD, outer};
+use common::{Outer, THRUST_MAX_CMD, outer, published};
 
 const WV: [f64; 3] = [1.0, 1.0, 1.0];
 const WU: [f64; 3] = [1.0, 100.0, 1.0];
@@ -102,30 +102,18 @@ fn bench_outer(c: &mut Criterion) {
 }
 
 fn bench_published(c: &mut Criterion) {
-    let u_c = [4614.0, 4210.0, 4210.0, 4614.0, 4210.0, 4210.0];
-    let du_min: Vec<f64> = u_c.iter().map(|x| -x).collect();
-    let du_max: Vec<f64> = u_c.iter().map(|x| 9600.0 - x).collect();
-    #[rustfmt::skip]
-    let g = [
-        0.0, -0.015, 0.015, 0.0, -0.015, 0.015,
-        0.015, -0.01, -0.01, 0.015, -0.01, -0.01,
-        0.103, 0.103, 0.103, -0.103, -0.103, -0.103,
-        -0.0009, -0.0009, -0.0009, -0.0009, -0.0009, -0.0009,
-    ];
-    let v = [240.0, -240.5658, 600.0, 1.8532];
-    let wv = [100.0, 100.0, 1.0, 10.0];
-    let wu = [1.0; 6];
+    let case = published();
     let settings = WlsSettings::default();
     let p = WlsProblem {
-        g: &g,
+        g: &case.g,
         n_v: 4,
         n_u: 6,
-        v: &v,
-        u_min: &du_min,
-        u_max: &du_max,
-        wv: &wv,
-        wu: &wu,
-        u_pref: &du_min,
+        v: &case.v,
+        u_min: &case.du_min,
+        u_max: &case.du_max,
+        wv: &case.wv,
+        wu: &case.wu,
+        u_pref: &case.du_min,
         u_init: None,
     };
     let sol = wls_alloc(&p, &settings).unwrap();

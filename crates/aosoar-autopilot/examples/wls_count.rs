@@ -24,7 +24,7 @@ use std::hint::black_box;
 
 #[path = "../benches/common/mod.rs"]
 mod common;
-use common::{THRUST_MAX_CMD, outer};
+use common::{THRUST_MAX_CMD, outer, published};
 
 /// Ticks per scenario (two periods of the 256-tick demand).
 const TICKS: usize = 512;
@@ -151,31 +151,20 @@ fn run_inner(t: &mut Tally) {
 
 fn run_published(t: &mut Tally) {
     let settings = WlsSettings::default();
-    let u_c = [4614.0, 4210.0, 4210.0, 4614.0, 4210.0, 4210.0];
-    let du_min: Vec<f64> = u_c.iter().map(|x| -x).collect();
-    let du_max: Vec<f64> = u_c.iter().map(|x| 9600.0 - x).collect();
-    #[rustfmt::skip]
-    let g = [
-        0.0, -0.015, 0.015, 0.0, -0.015, 0.015,
-        0.015, -0.01, -0.01, 0.015, -0.01, -0.01,
-        0.103, 0.103, 0.103, -0.103, -0.103, -0.103,
-        -0.0009, -0.0009, -0.0009, -0.0009, -0.0009, -0.0009,
-    ];
-    let wv = [100.0, 100.0, 1.0, 10.0];
-    let wu = [1.0; 6];
+    let c = published();
     for k in 0..TICKS {
         let f = 1.0 + 0.001 * (k % 64) as f64;
-        let v = [240.0 * f, -240.5658, 600.0 * f, 1.8532];
+        let v = [c.v[0] * f, c.v[1], c.v[2] * f, c.v[3]];
         let p = WlsProblem {
-            g: &g,
+            g: &c.g,
             n_v: 4,
             n_u: 6,
             v: &v,
-            u_min: &du_min,
-            u_max: &du_max,
-            wv: &wv,
-            wu: &wu,
-            u_pref: &du_min,
+            u_min: &c.du_min,
+            u_max: &c.du_max,
+            wv: &c.wv,
+            wu: &c.wu,
+            u_pref: &c.du_min,
             u_init: None,
         };
         t.add(&wls_alloc(black_box(&p), &settings).unwrap());

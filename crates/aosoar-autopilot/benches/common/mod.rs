@@ -42,3 +42,33 @@ pub fn outer(phi: f64, theta: f64, psi: f64, thrust_cmd: f64) -> Outer {
         u_pref: [-phi, -theta, -thrust_cmd - 1.0],
     }
 }
+
+/// The published Paparazzi test case of `wls_alloc` (4 objectives, 6 inputs; in the reference
+/// file): `G`, the increments' bounds around the current command, `v`, `Wv`, `Wu`.
+pub struct Published {
+    pub g: [f64; 24],
+    pub du_min: [f64; 6],
+    pub du_max: [f64; 6],
+    pub v: [f64; 4],
+    pub wv: [f64; 4],
+    pub wu: [f64; 6],
+}
+
+pub fn published() -> Published {
+    let u_c = [4614.0, 4210.0, 4210.0, 4614.0, 4210.0, 4210.0];
+    #[rustfmt::skip]
+    let g = [
+        0.0, -0.015, 0.015, 0.0, -0.015, 0.015,
+        0.015, -0.01, -0.01, 0.015, -0.01, -0.01,
+        0.103, 0.103, 0.103, -0.103, -0.103, -0.103,
+        -0.0009, -0.0009, -0.0009, -0.0009, -0.0009, -0.0009,
+    ];
+    Published {
+        g,
+        du_min: u_c.map(|x| -x),
+        du_max: u_c.map(|x| 9600.0 - x),
+        v: [240.0, -240.5658, 600.0, 1.8532],
+        wv: [100.0, 100.0, 1.0, 10.0],
+        wu: [1.0; 6],
+    }
+}
