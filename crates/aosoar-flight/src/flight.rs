@@ -167,9 +167,7 @@ impl Flight {
     ) -> Result<aosoar_plant::InitialState, FlightError> {
         let mut s = setup.wind.sampler();
         s.set_conditions(jet, slope);
-        let w = s.mean(start_m).velocity;
-        let airspeed = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-        let gamma = (-w[2]).atan2(-w[0]);
+        let (airspeed, gamma) = aosoar_plant::equilibria::hover_flight_path(&s, start_m);
         // Where the updraft carries the aircraft (excess updraft >= 0) no throttle >= 0 trims the
         // flight path exactly: start in the power-off glide attitude for the local airspeed then.
         let t = powered(&setup.plant, airspeed, gamma)

@@ -135,6 +135,16 @@ pub fn band_thickness(
     (1 + extent(1.0) + extent(-1.0)) as f64 * dz
 }
 
+/// The air-relative airspeed (m/s) and flight-path angle (rad, negative descending) of an
+/// aircraft holding `pos` (tunnel frame, m) with zero ground speed in the local mean wind: the
+/// air comes from upstream (-u) and rises (w), so the path angle is atan2(-w, -u). The inputs of
+/// the trim that holds it there.
+pub fn hover_flight_path(wind: &WindSampler, pos: [f64; 3]) -> (f64, f64) {
+    let v = wind.mean(pos).velocity;
+    let airspeed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (airspeed, (-v[2]).atan2(-v[0]))
+}
+
 /// The standby position of the paper (Sec. IV-A): on the vertical `ahead_m` ahead of the ramp's
 /// top edge, the lowest point above the zero-throttle band where holding position needs
 /// `throttle` (0..1) — found by bisection on the full model's trim for the local wind.
@@ -148,9 +158,7 @@ pub fn standby_position(
     let (x_top, z_top) = cfg.tunnel.ramp_top_edge(slope_deg);
     let x = x_top + ahead_m;
     let needed = |z: f64| {
-        let v = wind.mean([x, 0.0, z]).velocity;
-        let speed = (v[0] * v[0] + v[2] * v[2]).sqrt();
-        let gamma = (-v[2]).atan2(-v[0]);
+        let (speed, gamma) = hover_flight_path(wind, [x, 0.0, z]);
         crate::trim::powered(cfg, speed, gamma).map(|t| t.throttle)
     };
     // Scan up from the ramp in 5 cm steps to the first trim needing at least `throttle`.

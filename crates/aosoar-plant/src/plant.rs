@@ -394,10 +394,7 @@ pub fn trimmed_hover(
     position_t: Vector3<f64>,
 ) -> Result<(InitialState, ActuatorCommand), crate::trim::TrimError> {
     let p = position_t;
-    let v = wind.mean([p.x, p.y, p.z]).velocity;
-    let speed = (v[0] * v[0] + v[2] * v[2]).sqrt();
-    // The air comes from upstream (-u) and rises (w): the air-relative path angle is atan2(-w, -u).
-    let gamma = (-v[2]).atan2(-v[0]);
+    let (speed, gamma) = crate::equilibria::hover_flight_path(wind, [p.x, p.y, p.z]);
     let t = crate::trim::powered(cfg, speed, gamma)?;
     let throttle = t.throttle.clamp(0.0, 1.0);
     let command = ActuatorCommand {
