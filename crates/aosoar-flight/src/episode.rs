@@ -141,7 +141,10 @@ impl Episode {
     }
 
     /// The lowest setpoint height at `x` (tunnel frame, m) that keeps the task's clearance: above
-    /// the ramp's surface where the ramp is, above the top edge's height behind it.
+    /// the ramp's surface where the ramp is and, behind the top edge, above the surface's plane
+    /// extended: the flow separates at the sharp edge tangent to the surface, so the crest's
+    /// shear layer (the wind falls from ~12 to ~1 m/s across it) rises behind the edge at about
+    /// the ramp's angle (`docs/aosearch.md`).
     pub fn floor_z(&self, x: f64) -> f64 {
         let g = &self.flight.plant().config().tunnel;
         let slope = self.flight.plant().slope_deg();
@@ -149,7 +152,7 @@ impl Episode {
         let under = if x >= x_top {
             g.ramp_surface_z(x, slope).unwrap_or(z_top)
         } else {
-            z_top
+            z_top + (x_top - x) * slope.to_radians().tan()
         };
         under + self.task.search_region.clearance_m
     }
@@ -316,7 +319,7 @@ mod tests {
     }
 
     /// Setpoints are kept the task's clearance above the ramp and, behind the edge, above the
-    /// edge's height; the box's own floor rules where it is higher.
+    /// ramp's plane extended; the box's own floor rules where it is higher.
     #[test]
     fn setpoints_keep_their_clearance_from_the_ramp_and_the_edge() {
         let (p, w) = parts();
@@ -327,9 +330,14 @@ mod tests {
             Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).unwrap();
         let (x_top, z_top) = e.flight().plant().config().tunnel.ramp_top_edge(23.2);
         let ((_, _), (z0, _)) = e.region();
-        // Behind the edge: the edge's height plus the clearance.
+        // Behind the edge: the ramp's plane extended, plus the clearance (0.3 m behind a
+        // 23.2 deg ramp the plane lies 0.129 m above the edge).
         let behind = x_top - 0.3;
-        assert!((e.floor_z(behind) - (z_top + clearance)).abs() < 1e-12);
+        let plane = z_top + 0.3 * 23.2_f64.to_radians().tan();
+        assert!((plane - z_top - 0.1286).abs() < 1e-4);
+        assert!((e.floor_z(behind) - (plane + clearance)).abs() < 1e-12);
+        // Continuous at the edge.
+        assert!((e.floor_z(x_top - 1e-9) - e.floor_z(x_top)).abs() < 1e-6);
         // Ahead of it the ramp falls away: the floor follows the surface.
         let ahead = x_top + 1.0;
         let surface = e
@@ -341,7 +349,7 @@ mod tests {
         assert!((e.floor_z(ahead) - (surface.unwrap() + clearance)).abs() < 1e-12);
         assert!(e.floor_z(ahead) < e.floor_z(behind));
         e.step(behind, z0 - 1.0).unwrap();
-        assert!((e.flight().setpoint()[2] - (z_top + clearance)).abs() < 1e-12);
+        assert!((e.flight().setpoint()[2] - (plane + clearance)).abs() < 1e-12);
         e.step(ahead, z0 - 1.0).unwrap();
         assert!((e.flight().setpoint()[2] - e.floor_z(ahead).max(z0)).abs() < 1e-12);
     }
