@@ -16,7 +16,8 @@ Actions (clipped to the action space; NaN or inf raises ``ValueError`` and chang
   the task's search region, relative to the ramp's top edge (which moves with the slope).
 
 Setpoints are then clipped to the search region and kept the task's `clearance_m` (0.3 m) above the
-ramp and, behind its top edge, above the edge's height; one outside the jet's core is ignored.
+ramp and, behind its top edge, above the ramp's plane extended; one outside the jet's core is
+ignored.
 
 Observation (``Box(float32, (21,))``), what the aircraft itself knows, never the wind:
 motion-capture position x, y, z (m, tunnel frame); velocity estimate (m/s); roll, pitch, yaw

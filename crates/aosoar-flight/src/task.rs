@@ -64,8 +64,8 @@ pub struct SearchRegion {
     pub z_above_edge_m: [f64; 2],
     pub max_step_m: f64,
     /// Setpoints stay at least this far above the ramp's surface and, behind the top edge, above
-    /// the edge's height (the crest's shear layer leaves it level), m; 0 (the default): the box
-    /// alone.
+    /// the surface's plane extended (the crest's shear layer leaves the edge along it), m; 0 (the
+    /// default): the box alone.
     #[serde(default)]
     pub clearance_m: f64,
 }
