@@ -174,3 +174,27 @@ def test_task_label_names_figures_of_a_task_file():
     assert task_label("wind_sweep") == "wind_sweep"
     assert task_label("/tmp/my tasks/gusty.toml") == "gusty"
     assert task_label("gusty.toml") == "gusty"
+
+
+def test_positions_split_a_log_at_each_change_of_conditions_and_average_its_end():
+    from aosoar_env.physics import ramp_top_edge
+    from baselines.positions import levels, settled
+
+    t = np.arange(1.0, 13.0) * 5.0  # 12 decisions of 5 s
+    slope = np.array([22.1] * 4 + [25.2] * 5 + [22.1] * 3)
+    log = {
+        "time": t,
+        "jet_speed": np.full(12, 8.5),
+        "slope_deg": slope,
+        "x": np.where(slope > 23.0, -1.5, -1.7) + 0.001 * np.arange(12),
+        "z": np.full(12, 1.4),
+        "throttle_pct": np.where(slope > 23.0, 0.0, 3.0),
+    }
+    assert levels(log) == [(0, 4), (4, 9), (9, 12)]
+    rows = settled(log, window_s=10.0)  # the last two decisions of each level
+    assert [r["slope_deg"] for r in rows] == [22.1, 25.2, 22.1]
+    assert rows[1]["x"] == pytest.approx(-1.5 + 0.001 * 7.5)
+    assert rows[1]["throttle_pct"] == 0.0 and rows[2]["throttle_pct"] == 3.0
+    x_edge, z_edge = ramp_top_edge(25.2)
+    assert rows[1]["dx_edge"] == pytest.approx(rows[1]["x"] - x_edge)
+    assert rows[1]["dz_edge"] == pytest.approx(1.4 - z_edge)

@@ -140,21 +140,13 @@ impl Episode {
         )
     }
 
-    /// The lowest setpoint height at `x` (tunnel frame, m) that keeps the task's clearance: above
-    /// the ramp's surface where the ramp is and, behind the top edge, above the surface's plane
-    /// extended: the flow separates at the sharp edge tangent to the surface, so the crest's
-    /// shear layer (the wind falls from ~12 to ~1 m/s across it) rises behind the edge at about
-    /// the ramp's angle (`docs/aosearch.md`).
+    /// The lowest setpoint height at `x` (tunnel frame, m) at the current slope:
+    /// [`SearchRegion::floor_z`](crate::task::SearchRegion::floor_z).
     pub fn floor_z(&self, x: f64) -> f64 {
-        let g = &self.flight.plant().config().tunnel;
-        let slope = self.flight.plant().slope_deg();
-        let (x_top, z_top) = g.ramp_top_edge(slope);
-        let under = if x >= x_top {
-            g.ramp_surface_z(x, slope).unwrap_or(z_top)
-        } else {
-            z_top + (x_top - x) * slope.to_radians().tan()
-        };
-        under + self.task.search_region.clearance_m
+        let plant = self.flight.plant();
+        self.task
+            .search_region
+            .floor_z(&plant.config().tunnel, plant.slope_deg(), x)
     }
 
     /// Fly one decision towards the setpoint (x, z) (tunnel frame, m; y held at 0). The setpoint

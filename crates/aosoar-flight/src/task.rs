@@ -4,6 +4,7 @@
 
 use crate::cost::CostGains;
 use crate::schedule::Schedule;
+use aosoar_config::TunnelGeometry;
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
 use serde::Deserialize;
 use std::path::Path;
@@ -94,6 +95,23 @@ pub struct Task {
     pub start: Start,
     pub search_region: SearchRegion,
     pub cost: TaskCost,
+}
+
+impl SearchRegion {
+    /// The lowest setpoint height at `x` (tunnel frame, m) that keeps `clearance_m`: above the
+    /// ramp's surface where the ramp is and, behind the top edge, above the surface's plane
+    /// extended: the flow separates at the sharp edge tangent to the surface, so the crest's
+    /// shear layer (the wind falls from ~12 to ~1 m/s across it) rises behind the edge at about
+    /// the ramp's angle (`docs/aosearch.md`).
+    pub fn floor_z(&self, geometry: &TunnelGeometry, slope_deg: f64, x: f64) -> f64 {
+        let (x_top, z_top) = geometry.ramp_top_edge(slope_deg);
+        let under = if x >= x_top {
+            geometry.ramp_surface_z(x, slope_deg).unwrap_or(z_top)
+        } else {
+            z_top + (x_top - x) * slope_deg.to_radians().tan()
+        };
+        under + self.clearance_m
+    }
 }
 
 impl Condition {
