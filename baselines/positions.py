@@ -29,12 +29,15 @@ def levels(log: dict) -> list[tuple[int, int]]:
 
 
 def settled(log: dict, window_s: float) -> list[dict]:
-    """One row per level: its conditions and the means over its last ``window_s`` seconds."""
+    """One row per level that lasts at least ``window_s`` (a ramp's every decision is a level of
+    its own: left out): its conditions and the means over its last ``window_s`` seconds."""
     from aosoar_env.physics import ramp_top_edge
 
     rows = []
     t = np.asarray(log["time"])
     for a, b in levels(log):
+        if t[b - 1] - (t[a - 1] if a > 0 else 0.0) < window_s:
+            continue
         m = np.zeros(len(t), bool)
         m[a:b] = True
         m &= t > t[b - 1] - window_s
@@ -81,14 +84,15 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         "  ends at  jet m/s  slope deg  x m             z m             dx edge  dz edge"
-        "  throttle %  x moved since the last level, per seed (min..max)"
+        "  throttle %  moved since the last level, per seed (min..max)"
     )
     for i in range(n_levels):
         col = {k: np.array([s[i][k] for s in per_seed]) for k in per_seed[0][i]}
         moved = ""
         if i > 0:
             dx = col["x"] - np.array([s[i - 1]["x"] for s in per_seed])
-            moved = f"{dx.min():+.3f}..{dx.max():+.3f} m"
+            dz = col["z"] - np.array([s[i - 1]["z"] for s in per_seed])
+            moved = f"x {dx.min():+.3f}..{dx.max():+.3f} m, z {dz.min():+.3f}..{dz.max():+.3f} m"
         print(
             f"  {col['t_end_s'].mean():6.0f} s  {col['jet_speed'].mean():6.2f}  "
             f"{col['slope_deg'].mean():8.1f}  {col['x'].mean():+.3f} +- {col['x'].std():.3f}"
