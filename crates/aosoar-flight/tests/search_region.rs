@@ -33,7 +33,10 @@ fn every_task_keeps_stable_equilibria_inside_its_search_region() {
     for name in ["default", "wind_sweep", "slope_sweep"] {
         let task = Task::load(name).unwrap();
         let r = &task.search_region;
-        assert!(r.clearance_m > 0.0, "{name}: the clearance is what is checked");
+        assert!(
+            r.clearance_m > 0.0,
+            "{name}: the clearance is what is checked"
+        );
         for jet in range(&task.conditions.jet_speed_mps) {
             for slope in range(&task.conditions.slope_deg) {
                 let mut s = wind.sampler();
