@@ -11,6 +11,9 @@ episode (one row of ``results.csv``):
   first zero-throttle soaring to the end;
 * ``time_to_soaring_s``: from the search start (the episode's start, at the standby position) to
   the first zero-throttle soaring: mean throttle below 1 % for at least 10 s;
+* ``time_to_threshold_s`` and ``threshold_throttle_pct``: from the search start to the end of the
+  first decision whose cost is under AOSearch's threshold (``configs/aosearch.toml``: 43), where
+  AOSearch stops searching, and that decision's mean throttle;
 * ``soaring_fraction``: the share of time in decisions with mean throttle below 1 %;
 * ``soaring_onsets``: how many times it started soaring again after not soaring;
 * ``mean_cost``: the AOSearch cost averaged over the decisions; ``crashed`` and ``termination``;
@@ -39,7 +42,8 @@ SOARED_PCT = 1.0  # issue #5: zero-throttle soaring is mean throttle < 1 % ...
 SOARED_FOR_S = 10.0  # ... for at least 10 s
 FIELDS = (
     "policy", "task", "seed", "duration_s", "mean_throttle_pct", "soaring_throttle_pct",
-    "time_to_soaring_s", "soaring_fraction", "soaring_onsets", "mean_cost", "crashed",
+    "time_to_soaring_s", "time_to_threshold_s", "threshold_throttle_pct", "soaring_fraction",
+    "soaring_onsets", "mean_cost", "crashed",
     "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
     "jet_speed_start", "slope_deg_start",
 )  # fmt: skip
@@ -112,6 +116,13 @@ def fly_episode(policy: str, task: str, seed: int, policy_cache: dict | None = N
     return {"log": env.columns, "termination": termination, "crashed": termination is not None}
 
 
+@functools.cache
+def _threshold() -> float:
+    from baselines.aosearch import AOSearchConfig
+
+    return AOSearchConfig.load().threshold
+
+
 def episode_metrics(log: dict, termination: str | None) -> dict:
     """The benchmark's per-episode metrics from a per-decision log (see the module's doc)."""
     t = log["time"]
@@ -147,6 +158,8 @@ def episode_metrics(log: dict, termination: str | None) -> dict:
         "mean_throttle_pct": float(np.sum(weights * throttle)),
         "soaring_throttle_pct": float("nan"),
         "time_to_soaring_s": float("nan"),
+        "time_to_threshold_s": float("nan"),
+        "threshold_throttle_pct": float("nan"),
         "soaring_fraction": float(np.sum(weights * soaring)),
         "soaring_onsets": onsets,
         "mean_cost": float(np.sum(weights * log["cost"])),
@@ -157,6 +170,10 @@ def episode_metrics(log: dict, termination: str | None) -> dict:
         "jet_speed_start": float(log["jet_speed"][0]) if len(t) else float("nan"),
         "slope_deg_start": float(log["slope_deg"][0]) if len(t) else float("nan"),
     }
+    under = np.flatnonzero(np.asarray(log["cost"]) < _threshold())
+    if len(under):
+        m["time_to_threshold_s"] = float(t[under[0]])
+        m["threshold_throttle_pct"] = float(throttle[under[0]])
     if start_soar is not None:
         # The stretch begins where the decision before it ended.
         m["time_to_soaring_s"] = float(t[start_soar] - dt[start_soar])
@@ -198,8 +215,9 @@ def summarize(rows: list[dict]) -> str:
 
     lines = [
         "| policy | task | seeds | mean throttle % | throttle % while soaring | time to soaring s"
-        " (soared/seeds) | soaring fraction | mean cost | crashes | distance to equilibrium m |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        " (soared/seeds) | time to cost < threshold s (throttle there %) | soaring fraction"
+        " | mean cost | crashes | distance to equilibrium m |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     keys = sorted(
         {(r["policy"], r["task"]) for r in rows},
@@ -222,6 +240,7 @@ def summarize(rows: list[dict]) -> str:
             col("mean_throttle_pct"),
             col("soaring_throttle_pct"),
             f"{col('time_to_soaring_s', '{:.0f}')} ({len(soared)}/{len(rs)})",
+            f"{col('time_to_threshold_s', '{:.0f}')} ({col('threshold_throttle_pct', '{:.1f}')})",
             col("soaring_fraction"),
             col("mean_cost", "{:.1f}"),
             str(sum(r["crashed"] for r in rs)),

@@ -114,6 +114,8 @@ def test_metrics_of_a_synthetic_log():
     }  # fmt: skip
     m = benchmark.episode_metrics(log, None)
     assert m["time_to_soaring_s"] == 30.0
+    # The first decision under AOSearch's threshold (43) is the 0.5 % one, ending at 35 s.
+    assert m["time_to_threshold_s"] == 35.0 and m["threshold_throttle_pct"] == 0.5
     assert m["soaring_fraction"] == pytest.approx(13 / 20)
     assert m["soaring_onsets"] == 2
     assert m["soaring_throttle_pct"] == pytest.approx((13 * 0.5 + 2.0) / 14)
