@@ -71,6 +71,10 @@ pub struct PropulsionParams {
     pub j_zero_thrust: f64,
     pub cq0: f64,
     pub max_rev_per_s: f64,
+    /// The ESC's start threshold, %: below it the motor is off (the rotor windmills freely);
+    /// above it the rotor speed rises linearly to `max_rev_per_s` at 100 %. 0: none.
+    #[serde(default)]
+    pub esc_start_throttle_pct: f64,
     pub windmill_onset_mps: f64,
     pub windmill_onset_width_mps: f64,
     pub cd_windmill: f64,
@@ -327,6 +331,12 @@ impl AircraftConfig {
             check_range("j_zero_thrust", p.j_zero_thrust, 0.1, 3.0)?;
             check_range("cq0", p.cq0, 0.0, 0.1)?;
             check_positive("max_rev_per_s", p.max_rev_per_s, 2000.0)?;
+            check_range(
+                "esc_start_throttle_pct",
+                p.esc_start_throttle_pct,
+                0.0,
+                50.0,
+            )?;
             check_range("windmill_onset_mps", p.windmill_onset_mps, 0.0, 50.0)?;
             check_positive("windmill_onset_width_mps", p.windmill_onset_width_mps, 10.0)?;
             check_range("cd_windmill", p.cd_windmill, 0.0, 2.0)?;

@@ -63,6 +63,10 @@ pub struct Propeller {
     torque_per_n2: f64,
     /// 1/2 rho (pi D^2/4) cd_windmill: the idle rotor's drag per airspeed squared, kg/m.
     windmill_drag_per_v2: f64,
+    /// The ESC's start threshold as a throttle fraction, and the rotor speed per throttle
+    /// fraction above it, rev/s.
+    esc_start: f64,
+    rev_per_s_per_throttle: f64,
 }
 
 impl Propeller {
@@ -75,6 +79,8 @@ impl Propeller {
             thrust_per_n2: rho * d.powi(4) * p.ct0,
             torque_per_n2: rho * d.powi(5) * p.cq0,
             windmill_drag_per_v2: 0.5 * rho * disk_area * p.cd_windmill,
+            esc_start: p.esc_start_throttle_pct / 100.0,
+            rev_per_s_per_throttle: p.max_rev_per_s / (1.0 - p.esc_start_throttle_pct / 100.0),
         }
     }
 
@@ -83,7 +89,8 @@ impl Propeller {
     pub fn thrust_torque(&self, throttle: f64, axial_airspeed_mps: f64) -> (f64, f64) {
         let p = &self.p;
         let v = axial_airspeed_mps.max(0.0);
-        let n = throttle.clamp(0.0, 1.0) * p.max_rev_per_s;
+        // With no start threshold (the default) this is throttle * max_rev_per_s, exactly.
+        let n = (throttle.clamp(0.0, 1.0) - self.esc_start).max(0.0) * self.rev_per_s_per_throttle;
 
         // Driven thrust: the C_T(J) curve down to zero thrust; beyond it the ESC freewheels.
         // With J = V/(n D), the shape 1 - (J/J_0)^2 is 1 - (V/(n J_0 D))^2.
@@ -169,6 +176,34 @@ mod tests {
         );
         assert!(below.abs() < 1e-3 * above.abs());
         assert!(above < 0.0);
+    }
+
+    /// An ESC start threshold: below it throttle does nothing (the rotor windmills); above it the
+    /// propeller is the one without a threshold at the throttle mapped onto the ESC's range.
+    #[test]
+    fn esc_start_threshold_is_a_dead_zone_then_the_same_curve() {
+        let plain = p();
+        let mut esc = p();
+        esc.esc_start_throttle_pct = 4.8;
+        let d0 = 0.048;
+        for v in [8.5, 10.5, 11.5] {
+            let idle = propeller(&esc, 1.225, 0.0, v);
+            for t in [0.01, 0.03, 0.0479] {
+                assert_eq!(
+                    propeller(&esc, 1.225, t, v),
+                    idle,
+                    "dead below the start, {v} m/s"
+                );
+            }
+            for t in [0.1, 0.38, 0.7, 1.0] {
+                let (a, qa) = propeller(&esc, 1.225, t, v);
+                let (b, qb) = propeller(&plain, 1.225, (t - d0) / (1.0 - d0), v);
+                assert!(
+                    (a - b).abs() < 1e-12 && (qa - qb).abs() < 1e-12,
+                    "{t} at {v} m/s"
+                );
+            }
+        }
     }
 
     /// The unloading shape: (a, b) = (1, 2) unloads fastest at zero throttle; a = 2 leaves the
