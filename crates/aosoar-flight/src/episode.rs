@@ -129,15 +129,13 @@ impl Episode {
         })
     }
 
-    /// The search region at the current slope: ((x_min, x_max), (z_min, z_max)), tunnel frame.
+    /// The search region at the current slope: ((x_min, x_max), (z_min, z_max)), tunnel frame
+    /// ([`SearchRegion::bounds`](crate::task::SearchRegion::bounds)).
     pub fn region(&self) -> ((f64, f64), (f64, f64)) {
-        let g = &self.flight.plant().config().tunnel;
-        let (x_top, z_top) = g.ramp_top_edge(self.flight.plant().slope_deg());
-        let r = &self.task.search_region;
-        (
-            (x_top + r.x_from_edge_m[0], x_top + r.x_from_edge_m[1]),
-            (z_top + r.z_above_edge_m[0], z_top + r.z_above_edge_m[1]),
-        )
+        let plant = self.flight.plant();
+        self.task
+            .search_region
+            .bounds(&plant.config().tunnel, plant.slope_deg())
     }
 
     /// The lowest setpoint height at `x` (tunnel frame, m) at the current slope:

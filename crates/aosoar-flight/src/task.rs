@@ -98,6 +98,19 @@ pub struct Task {
 }
 
 impl SearchRegion {
+    /// The box at `slope_deg`: ((x_min, x_max), (z_min, z_max)), tunnel frame, m (relative to
+    /// the ramp's top edge, which moves with the slope).
+    pub fn bounds(&self, geometry: &TunnelGeometry, slope_deg: f64) -> ((f64, f64), (f64, f64)) {
+        let (x_top, z_top) = geometry.ramp_top_edge(slope_deg);
+        (
+            (x_top + self.x_from_edge_m[0], x_top + self.x_from_edge_m[1]),
+            (
+                z_top + self.z_above_edge_m[0],
+                z_top + self.z_above_edge_m[1],
+            ),
+        )
+    }
+
     /// The lowest setpoint height at `x` (tunnel frame, m) that keeps `clearance_m`: above the
     /// ramp's surface where the ramp is and, behind the top edge, above the surface's plane
     /// extended: the flow separates at the sharp edge tangent to the surface, so the crest's

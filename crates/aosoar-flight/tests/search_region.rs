@@ -42,14 +42,13 @@ fn every_task_keeps_stable_equilibria_inside_its_search_region() {
                 let mut s = wind.sampler();
                 s.set_conditions(jet, slope);
                 let eq = soaring_equilibria(&polar, &s, g, slope, &SearchWindow::default());
-                let (x_top, z_top) = g.ramp_top_edge(slope);
+                let ((x0, x1), (z0, z1)) = r.bounds(g, slope);
                 let inside = eq
                     .iter()
                     .filter(|e| {
-                        let (dx, dz) = (e.x_m - x_top, e.z_m - z_top);
                         e.stable
-                            && (r.x_from_edge_m[0]..=r.x_from_edge_m[1]).contains(&dx)
-                            && (r.z_above_edge_m[0]..=r.z_above_edge_m[1]).contains(&dz)
+                            && (x0..=x1).contains(&e.x_m)
+                            && (z0..=z1).contains(&e.z_m)
                             && e.z_m >= r.floor_z(g, slope, e.x_m)
                     })
                     .count();
