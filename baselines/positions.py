@@ -38,12 +38,14 @@ def settled(log: dict, window_s: float) -> list[dict]:
     for a, b in levels(log):
         if t[b - 1] - (t[a - 1] if a > 0 else 0.0) < window_s:
             continue
-        m = np.zeros(len(t), bool)
-        m[a:b] = True
-        m &= t > t[b - 1] - window_s
+        last = a + np.flatnonzero(t[a:b] > t[b - 1] - window_s)  # the level's last window_s
+
+        def mean(key, last=last):
+            return float(np.mean(np.asarray(log[key])[last]))
+
         slope = float(log["slope_deg"][a])
         x_edge, z_edge = ramp_top_edge(slope)
-        x, z = float(np.mean(log["x"][m])), float(np.mean(log["z"][m]))
+        x, z = mean("x"), mean("z")
         rows.append(
             {
                 "t_end_s": float(t[b - 1]),
@@ -53,7 +55,7 @@ def settled(log: dict, window_s: float) -> list[dict]:
                 "z": z,
                 "dx_edge": x - x_edge,
                 "dz_edge": z - z_edge,
-                "throttle_pct": float(np.mean(log["throttle_pct"][m])),
+                "throttle_pct": mean("throttle_pct"),
             }
         )
     return rows
