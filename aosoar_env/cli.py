@@ -106,25 +106,10 @@ def fly(
     )
 
 
-class _NoProgress:
-    n = 0.0
-
-    def update(self, ds: float) -> None:
-        self.n += ds
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        pass
-
-
 def _progress(total_s: float, label: str, enabled: bool):
-    """A tqdm bar over simulated time (s); none if disabled or tqdm is not installed."""
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return _NoProgress()
+    """A tqdm bar over simulated time (s), drawn unless disabled."""
+    from tqdm import tqdm
+
     return tqdm(
         total=total_s,
         desc=label,
