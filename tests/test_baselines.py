@@ -290,3 +290,39 @@ def test_positions_split_a_log_at_each_change_of_conditions_and_average_its_end(
     x_edge, z_edge = ramp_top_edge(25.2)
     assert rows[1]["dx_edge"] == pytest.approx(rows[1]["x"] - x_edge)
     assert rows[1]["dz_edge"] == pytest.approx(1.4 - z_edge)
+
+
+@pytest.mark.parametrize("task", ["wind_sweep", "slope_sweep"])
+def test_aosearch_flown_in_the_env_searches_stays_and_soars(task):
+    """AOSearch itself in the env, one held-out seed per paper case, the whole flight: no crash;
+    each setpoint move follows Algorithm 1 (a stay after a decision under the threshold, else
+    one axis, no longer than the step the cost calls for: the task's search region may clip
+    it); and it reaches zero-throttle soaring (>= 10 s under 1 %), as issue #5 asks on both
+    tasks; on `wind_sweep` also at <= 1 % mean throttle while soaring (paper 0.25 %)."""
+    ep = benchmark.fly_episode("aosearch", task, 1000)
+    log = ep["log"]
+    assert not ep["crashed"], ep["termination"]
+    sp = np.column_stack([log["setpoint_x"], log["setpoint_z"]])
+    move = np.diff(sp, axis=0)
+    cost = np.asarray(log["cost"])[:-1]
+    # The log's cost is the env's float64 figure, AOSearch's its float32 observation: decide
+    # only where the two cannot fall on opposite sides of a boundary.
+    clear = lambda c, b: abs(c - b) > 1e-4 * b  # noqa: E731
+    bounds = [CFG.threshold * f for f in CFG.cost_over_threshold] + [CFG.threshold]
+    checked = 0
+    for c, m in zip(cost, move, strict=True):
+        if not all(clear(c, b) for b in bounds):
+            continue
+        checked += 1
+        if c < CFG.threshold:
+            assert np.all(m == 0.0), (c, m)
+        else:
+            assert np.count_nonzero(m) <= 1, (c, m)
+            # The action is float32: a step carries its rounding, ~1e-7 of the 0.3 m scale.
+            assert np.abs(m).max() <= CFG.step_size(c) + 1e-6, (c, m)
+    assert checked > 0.9 * len(cost)
+    assert np.any(cost < CFG.threshold)
+    m = benchmark.episode_metrics(log, ep["termination"], task)
+    assert np.isfinite(m["time_to_soaring_s"]), m
+    if task == "wind_sweep":
+        assert m["soaring_throttle_pct"] <= 1.0, m
