@@ -216,6 +216,107 @@ fn a_band_5_to_30_cm_tall_crosses_the_window_ahead_of_the_top_edge() {
     }
 }
 
+/// Stable equilibria up to 1.5 m above the edge, `(dx, dz, band)` relative to the top edge, with
+/// the band thickness (|excess| < 0.1 m/s at fixed x), for any wind source.
+fn bands(source: &WindSource, jet: f64, slope: f64) -> Vec<(f64, f64, f64)> {
+    let c = cfg();
+    let mut s = source.sampler();
+    s.set_conditions(jet, slope);
+    let (x_top, z_top) = c.tunnel.ramp_top_edge(slope);
+    soaring_equilibria(polar(), &s, &c.tunnel, slope, &SearchWindow::default())
+        .into_iter()
+        .filter(|e| e.stable && e.z_m - z_top <= 1.5)
+        .map(|e| {
+            let band = band_thickness(polar(), &s, e.x_m, e.z_m, 0.1);
+            (e.x_m - x_top, e.z_m - z_top, band)
+        })
+        .collect()
+}
+
+/// The issue's band targets that the model misses (docs/physics.md), measured the same way on the
+/// two shared CFD fields themselves, with the same polar, at 8.5 m/s: the CFD misses them too.
+/// Its stable equilibria also go on more than 1 m behind the edge (the crest's shear layer) and
+/// more than 1.5 m ahead of it; behind the edge its bands are also mostly under 5 cm (the shear
+/// layer, where the excess changes sign within a few cm; the CFD's grid is 5 cm); and its band
+/// 0.3-0.8 m ahead of the edge also rises from 21.3 to 25.2 deg rather than moving upstream. What
+/// the model does in those places is asserted to be what the CFD does; the printed table gives
+/// both. Skips with a message where `../shared/data/ojf-cfd` (or `AOSOAR_CFD_DIR`) is absent.
+#[test]
+fn where_the_band_misses_the_issues_window_the_cfd_fields_miss_it_too() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = std::env::var_os("AOSOAR_CFD_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root.join("../shared/data/ojf-cfd"));
+    if !dir.join("2d_ojf_213_8.5.csv").exists() {
+        println!(
+            "SKIPPED: CFD folder {} not found (set AOSOAR_CFD_DIR to run this comparison)",
+            dir.display()
+        );
+        return;
+    }
+    let c = cfg();
+    let mut ahead_height = vec![];
+    for (file, csv_speed, slope) in [
+        ("2d_ojf_213_8.5.csv", 8.5, 21.3),
+        ("2d_ojf_252_8.0.csv", 8.0, 25.2),
+    ] {
+        let field = aosoar_wind::GriddedWind::from_csv(
+            &dir.join(file),
+            csv_speed,
+            c.csv_grid.x_origin_m,
+            c.csv_grid.z_origin_m,
+            c.tunnel.clone(),
+            c.wind.clone(),
+        )
+        .unwrap();
+        let cfd = WindSource::Gridded(Arc::new(field));
+        for (name, source) in [("CFD", &cfd), ("model", &wind())] {
+            let all = bands(source, 8.5, slope);
+            let region =
+                |a: f64, b: f64| -> Vec<_> { all.iter().filter(|p| p.0 >= a && p.0 < b).collect() };
+            let (far_behind, behind) = (region(f64::MIN, -1.0), region(-1.0, 0.0));
+            let (far_ahead, ahead) = (region(1.5, f64::MAX), region(0.3, 0.8));
+            let thick_behind = behind
+                .iter()
+                .filter(|p| (0.05..=0.30).contains(&p.2))
+                .count();
+            println!(
+                "{slope} deg, {name}: {} stable equilibria up to 1.5 m above the edge; more than \
+                 1 m behind {}, more than 1.5 m ahead {}; 1 m behind to the edge {} ({} in a \
+                 band 5-30 cm tall)",
+                all.len(),
+                far_behind.len(),
+                far_ahead.len(),
+                behind.len(),
+                thick_behind
+            );
+            assert!(!far_behind.is_empty(), "{name} {slope}: none > 1 m behind");
+            assert!(!far_ahead.is_empty(), "{name} {slope}: none > 1.5 m ahead");
+            assert!(
+                !behind.is_empty() && 2 * thick_behind < behind.len(),
+                "{name} {slope}: {thick_behind} of {} behind the edge in 5-30 cm",
+                behind.len()
+            );
+            if !ahead.is_empty() {
+                ahead_height.push((
+                    name,
+                    slope,
+                    mean(&ahead.iter().map(|p| p.1).collect::<Vec<_>>()),
+                ));
+            }
+        }
+    }
+    println!("band height 0.3-0.8 m ahead of the edge: {ahead_height:?}");
+    for name in ["CFD", "model"] {
+        let h: Vec<f64> = ahead_height
+            .iter()
+            .filter(|a| a.0 == name)
+            .map(|a| a.2)
+            .collect();
+        assert!(h.len() == 2 && h[1] > h[0], "{name}: {h:?}");
+    }
+}
+
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
