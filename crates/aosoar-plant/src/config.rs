@@ -353,7 +353,7 @@ impl AircraftConfig {
                 "windmill_unload_speed_exponent",
                 p.windmill_unload_speed_exponent,
                 0.5,
-                4.0,
+                16.0,
             )?;
             check_range(
                 "windmill_unload_exponent",
