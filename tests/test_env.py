@@ -105,12 +105,31 @@ def test_bad_inputs_raise_and_leave_the_env_usable(env):
         env.step(np.array([np.nan, 0.0]))
     assert env.unwrapped._core.setpoint() == before
     env.step(np.zeros(2, np.float32))
-    with pytest.raises(ValueError, match="default"):
+    with pytest.raises(ValueError, match="no_such_task") as unknown:
         gym.make("AOSoar-v0", task="no_such_task")
+    for known in ("default", "wind_sweep", "slope_sweep", "no_ramp"):
+        assert known in str(unknown.value)
     with pytest.raises(ValueError, match="decision_period_s"):
         gym.make("AOSoar-v0", decision_period_s=-1.0)
     with pytest.raises(ValueError, match="action_mode"):
         gym.make("AOSoar-v0", action_mode="sideways")
+
+
+def test_a_refused_action_changes_nothing_a_twin_env_would_see():
+    """NaN and inf actions raise, and the episode goes on bit for bit as if they never came."""
+    a = gym.make("AOSoar-v0", task="default", decision_period_s=1.0)
+    b = gym.make("AOSoar-v0", task="default", decision_period_s=1.0)
+    a.reset(seed=7)
+    b.reset(seed=7)
+    for bad in ([np.nan, 0.0], [0.0, np.inf], [-np.inf, 0.5]):
+        with pytest.raises(ValueError, match="finite"):
+            a.step(np.array(bad, np.float32))
+    for action in ([0.5, -0.2], [0.0, 0.0]):
+        oa, ra, *_ = a.step(np.array(action, np.float32))
+        ob, rb, *_ = b.step(np.array(action, np.float32))
+        assert oa.tobytes() == ob.tobytes() and ra == rb
+    a.close()
+    b.close()
 
 
 def test_absolute_actions_are_setpoints_relative_to_the_edge():
