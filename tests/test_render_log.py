@@ -241,6 +241,15 @@ def test_cli_reports_bad_input_without_a_traceback(tmp_path, capsys):
         assert "aosoar bench --policies: error:" in capsys.readouterr().err
 
 
+def test_cli_bench_measures_the_env(capsys):
+    """`aosoar bench` (the env's throughput, issue #4) runs end to end on a tiny budget and prints
+    each of its figures; the figures themselves are benchmarks (docs/performance.md), not tested."""
+    assert cli.main(["bench", "--rounds", "2", "--steps", "1", "--decisions", "3"]) == 0
+    out = capsys.readouterr().out
+    for figure in ("Python overhead", "2 threads / 1 thread", "machine's ceiling", "reset:"):
+        assert figure in out, out
+
+
 def test_fly_function_summary(tmp_path):
     s = cli.fly(
         "no_ramp", "hold", 3, tmp_path, progress=False, horizon_s=3.0, decision_period_s=1.0
