@@ -100,7 +100,9 @@ def main(argv: list[str] | None = None, prog: str = "python -m aosoar_env.benchm
     p.add_argument(
         "--decisions", type=int, default=300, help="pairs of the Python overhead measurement"
     )
-    p.add_argument("--num-envs", type=int, default=4, help="vector env size")
+    p.add_argument(
+        "--num-envs", type=int, default=8, help="vector env size (8: the PPO training batch)"
+    )
     p.add_argument("--steps", type=int, default=5, help="vector env steps per scaling run")
     p.add_argument("--rounds", type=int, default=40, help="rounds of the scaling measurement")
     args = p.parse_args(argv)
