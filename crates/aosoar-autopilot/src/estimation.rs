@@ -69,8 +69,9 @@ pub struct Estimate {
 }
 
 /// Ticks of position history kept for the latency compensation: 64 ms at 500 Hz, more than the
-/// largest latency compensated (`MAX_LATENCY_S`; a flight checks its plant against it).
-const HISTORY: usize = 32;
+/// largest latency compensated (`MAX_LATENCY_S`; a flight checks its plant against both, the
+/// history in seconds at the plant's tick rate being `(HISTORY - 1) / tick_hz`).
+pub const HISTORY: usize = 32;
 /// Largest motion-capture latency the estimator can compensate, s.
 pub const MAX_LATENCY_S: f64 = 0.05;
 

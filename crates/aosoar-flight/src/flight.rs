@@ -134,12 +134,16 @@ pub fn check_timing(plant: &PlantConfig, controller: &ControllerConfig) -> Resul
         .in_file("controller.toml"));
     }
     let latency_s = plant.aircraft.sensors.mocap_latency_s;
-    if latency_s > MAX_LATENCY_S {
+    // The history is kept in ticks: at a faster tick rate it spans less time.
+    let history_s = (aosoar_autopilot::estimation::HISTORY - 1) as f64 / tick_hz;
+    let max_s = MAX_LATENCY_S.min(history_s);
+    if latency_s > max_s {
         return Err(ConfigError::new(
             "sensors.mocap_latency_s",
             format!(
-                "{latency_s} s is more than the {MAX_LATENCY_S} s the autopilot's estimator \
-                 compensates"
+                "{latency_s} s is more than the {max_s} s the autopilot's estimator compensates \
+                 (at most {MAX_LATENCY_S} s, and its position history spans \
+                 {history_s} s at {tick_hz} Hz)"
             ),
         )
         .in_file("aircraft.toml"));
@@ -418,5 +422,15 @@ mod tests {
                 && e.contains("0.2 s"),
             "{e}"
         );
+        // At 1 kHz the 32-tick history spans 31 ms: a 40 ms latency no longer fits.
+        let mut fast = PlantConfig::default_config();
+        let mut controller = ControllerConfig::default_config();
+        fast.simulation.tick_hz = 1000.0;
+        controller.loop_.rate_hz = 1000.0;
+        fast.aircraft.sensors.mocap_latency_s = 0.04;
+        let e = check_timing(&fast, &controller).unwrap_err().to_string();
+        assert!(e.contains("0.031 s") && e.contains("1000 Hz"), "{e}");
+        fast.aircraft.sensors.mocap_latency_s = 0.03;
+        assert!(check_timing(&fast, &controller).is_ok());
     }
 }
