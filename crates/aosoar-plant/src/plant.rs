@@ -65,6 +65,8 @@ pub struct Plant {
     actuator_model: ActuatorModel,
     wind: WindSampler,
     turbulence: Dryden,
+    /// The wing's span average of the u and w gusts over their point value (per flight).
+    gust_span_average: f64,
     turbulence_enabled: bool,
     world: World,
     sensors: Sensors,
@@ -110,6 +112,10 @@ impl Plant {
             actuator_model: ActuatorModel::new(&a.actuators, dt_s),
             wind: wind.sampler(),
             turbulence: Dryden::new(seed, &config.wind.turbulence, dt_s, a.geometry.span_m),
+            gust_span_average: aosoar_wind::span_average_factor(
+                a.geometry.span_m,
+                config.wind.turbulence.length_scale_m,
+            ),
             turbulence_enabled: true,
             world,
             sensors: Sensors::new(&a.sensors, seed),
@@ -200,8 +206,10 @@ impl Plant {
         if self.turbulence_enabled && self.jet_speed_mps > 0.0 {
             let airspeed = (mean_t - self.state.velocity_t).norm();
             let g = self.turbulence.step(airspeed, ti * self.jet_speed_mps);
-            // Dryden gusts are body-axis components (MIL-F-8785C).
-            gust_t = r_tb * Vector3::from(g.velocity);
+            // Dryden gusts are body-axis components (MIL-F-8785C) at a point; the wing feels the
+            // span average of u and w (aosoar_wind::span_average_factor), v acts on the fin.
+            let k = self.gust_span_average;
+            gust_t = r_tb * Vector3::new(k * g.velocity[0], g.velocity[1], k * g.velocity[2]);
             rotation_b += Vector3::from(g.rotation);
         }
         self.wind_at_aircraft = WindAtAircraft {

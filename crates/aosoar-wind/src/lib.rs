@@ -20,7 +20,7 @@ pub mod viscous;
 
 pub use gridded::{GriddedWind, WindError};
 pub use params::{FieldParams, LayerParams, SolverParams, TurbulenceParams, WindParams};
-pub use turbulence::{Dryden, Gust};
+pub use turbulence::{Dryden, Gust, span_average_factor};
 
 use aosoar_config::{ConfigError, TunnelGeometry};
 use cache::SlopeCache;

@@ -20,6 +20,11 @@
 //!   plant subtracts from the body's rates): in frozen turbulence the nose meets the gust x/V
 //!   before the centre of gravity, so dw/dx = (1/V) dw_g/dt.
 //!
+//! * The wing feels the span average of `u_g` and `w_g`, not their value at one point: with the
+//!   scale L not large against the span b, [`span_average_factor`] (about 0.52 at L = 0.3 m,
+//!   b = 1.1 m) scales their intensity where the plant applies them. The generator's own output
+//!   stays the point gust of the spectra above.
+//!
 //! Axes as in the MIL spec: body axes, x forward (along the airspeed), y right, z down; rotation
 //! about those axes. The states are kept at unit intensity and scaled by the `sigma` of each
 //! step, so the intensity can follow the aircraft through the regions of the mean model.
@@ -51,6 +56,30 @@ struct Coeffs {
     a_r: f64,
     /// Normalisation of the two-lag output sqrt3 x1 + (1 - sqrt3) x2.
     k_lat: f64,
+}
+
+/// The standard deviation of the average of a gust component transverse to the span (u or w)
+/// over a span `b`, relative to its value at a point: the variance of the spatial mean of a
+/// homogeneous field, `rho = (2/b^2) int_0^b (b - r) g(r) dr`, with Dryden's transverse correlation
+/// `g(r) = (1 - r/(2L)) exp(-r/L)` (the correlation of the `Phi_v = Phi_w` form above). With
+/// `x = b/L` the integral is closed: `rho = 2 I(x) / x^2`,
+/// `I = x (1 - e^-x) - (1 + x/2)(1 - (1 + x) e^-x) + 1 - (1 + x + x^2/2) e^-x`. Tends to 1 as
+/// `L >> b` (the MIL forms' own assumption) and to `sqrt(L/b)` scaling as `L << b`. A scale on
+/// the intensity only: the averaged gust is also smoother in time than the point gust, which this
+/// leaves out.
+pub fn span_average_factor(span_m: f64, length_m: f64) -> f64 {
+    let x = span_m / length_m;
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    if x < 1e-3 {
+        // rho = 1 - x^2/4 + O(x^3) (the closed form cancels here).
+        return (1.0 - 0.25 * x * x).sqrt();
+    }
+    let e = (-x).exp();
+    let i =
+        x * (1.0 - e) - (1.0 + 0.5 * x) * (1.0 - (1.0 + x) * e) + 1.0 - (1.0 + x + 0.5 * x * x) * e;
+    (2.0 * i / (x * x)).max(0.0).sqrt()
 }
 
 /// Seeded Dryden gust generator; same seed, same sequence, bit for bit.
@@ -243,6 +272,32 @@ mod tests {
         // Integral scales: L for u; L/2 for v and w (R = (1 - xi/2L) exp(-xi/L)).
         assert!((lu / l - 1.0).abs() < 0.1, "L_u {lu}");
         assert!((lw / (0.5 * l) - 1.0).abs() < 0.15, "L_w {lw}");
+    }
+
+    /// The closed form against the double integral over the span done numerically (the mean
+    /// of g(|y1 - y2|) over the span squared, midpoint rule), and its limits.
+    #[test]
+    fn span_average_factor_is_the_variance_of_the_span_mean() {
+        for (b, l) in [(1.1, 0.3), (1.1, 0.1), (1.1, 0.5), (1.1, 3.0), (2.0, 0.05)] {
+            let n = 2000;
+            let h = b / n as f64;
+            let g = |r: f64| (1.0 - r / (2.0 * l)) * (-r / l).exp();
+            let mut sum = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    sum += g(((i as f64 - j as f64) * h).abs());
+                }
+            }
+            let numeric = (sum / (n * n) as f64).sqrt();
+            let closed = span_average_factor(b, l);
+            assert!(
+                (closed - numeric).abs() < 2e-3,
+                "b {b}, L {l}: {closed} vs {numeric}"
+            );
+        }
+        assert!((span_average_factor(1.1, 0.3) - 0.5155).abs() < 1e-3);
+        assert!((span_average_factor(1.1, 1e4) - 1.0).abs() < 1e-4);
+        assert!((span_average_factor(1e-6, 0.3) - 1.0).abs() < 1e-9);
     }
 
     #[test]
