@@ -4,6 +4,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+# The numbers of an env's `info`, in order: (name, entries).
+INFO_FIELDS: list[tuple[str, int]]
 
 _F = npt.NDArray[np.float64]
 
@@ -130,10 +132,9 @@ class VecEnvCore:
         reward: npt.NDArray[np.float64],
         terminated: npt.NDArray[np.bool_],
         truncated: npt.NDArray[np.bool_],
-        throttle_pct: npt.NDArray[np.float64],
-        cost: npt.NDArray[np.float64],
-        soared: npt.NDArray[np.bool_],
+        info: npt.NDArray[np.float64],
         final_obs: npt.NDArray[np.float32],
     ) -> None: ...
+    def current_info(self, out: npt.NDArray[np.float64]) -> None: ...
     @property
     def num_envs(self) -> int: ...

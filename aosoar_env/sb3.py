@@ -10,7 +10,10 @@ released. It follows SB3's conventions rather than Gymnasium's:
   that is done is reset in the same step (the Rust batch's same-step autoreset): ``obs`` holds the
   new episode's first observation and ``infos[i]["terminal_observation"]`` the ended one's last,
   ``infos[i]["TimeLimit.truncated"]`` tells a horizon from a crash;
-* each info also has the decision's ``cost``, ``throttle_pct`` and ``soared``.
+* each info is a single env's ``info`` of the decision (its cost and terms, mean throttle,
+  position, setpoint, airspeed, jet speed, slope, time, soared, termination), as
+  ``DummyVecEnv`` over single envs gives it; ``reset_infos[i]`` the info of env i's current
+  episode's start (after ``reset()``, and for an env reset in the last step).
 
 Wrap it in ``stable_baselines3.common.vec_env.VecMonitor`` for episode returns in SB3's logs.
 Requires ``stable-baselines3`` (imported when this module is).
@@ -23,7 +26,7 @@ import os
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
-from .vector import NativeBatch
+from .vector import NativeBatch, info_columns, info_dict
 
 # The settings every env of the batch shares, what ``get_attr`` answers.
 _SHARED = (
@@ -74,7 +77,8 @@ class AOSoarSB3VecEnv(VecEnv):
             base = int(self._rng.integers(0, 2**63 - 1))
         self._batch.reset(base)
         self._reset_seeds()
-        self.reset_infos = [{} for _ in range(self.num_envs)]
+        now = self._batch.current_info()
+        self.reset_infos = [info_dict(now, i, None) for i in range(self.num_envs)]
         return self._batch.obs.copy()
 
     def seed(self, seed: int | None = None) -> list[int | None]:
@@ -96,19 +100,19 @@ class AOSoarSB3VecEnv(VecEnv):
         b.step(actions)
         dones = b.terminated | b.truncated
         ends = b.core.terminations()
+        columns = info_columns(b.info)
         infos = []
         for i in range(self.num_envs):
-            info = {
-                "cost": float(b.cost[i]),
-                "throttle_pct": float(b.throttle_pct[i]),
-                "soared": bool(b.soared[i]),
-            }
+            info = info_dict(columns, i, ends[i])
+            # As DummyVecEnv sets it: on every step, True only at the horizon.
+            info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
             if dones[i]:
                 info["terminal_observation"] = b.final_obs[i].copy()
-                info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
-                if ends[i] is not None:
-                    info["termination"] = ends[i]
             infos.append(info)
+        if dones.any():
+            now = b.current_info()
+            for i in np.flatnonzero(dones):
+                self.reset_infos[i] = info_dict(now, int(i), None)
         return b.obs.copy(), b.reward.astype(np.float32), dones, infos
 
     def close(self) -> None:

@@ -18,6 +18,31 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from .env import OBSERVATION_NAMES, check_modes, single_spaces
 
+#: The numbers of an env's ``info`` in the order the Rust batch writes them: (name, entries).
+INFO_FIELDS: list[tuple[str, int]] = [(str(n), int(w)) for n, w in _core.INFO_FIELDS]
+INFO_LEN = sum(w for _, w in INFO_FIELDS)
+
+
+def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """The ``info`` fields of every env from the batch's rows (n x ``INFO_LEN``): arrays of shape
+    (n,), or (n, 3) for ``position`` and ``setpoint``; ``soared`` as bool."""
+    out, at = {}, 0
+    for name, width in INFO_FIELDS:
+        col = rows[:, at] if width == 1 else rows[:, at : at + width]
+        out[name] = col.astype(bool) if name == "soared" else col.copy()
+        at += width
+    return out
+
+
+def info_dict(columns: dict[str, np.ndarray], i: int, termination: str | None) -> dict:
+    """Env i's ``info`` as a single env gives it (floats, arrays for the vectors, a bool)."""
+    d = {}
+    for name, col in columns.items():
+        v = col[i]
+        d[name] = v.copy() if col.ndim == 2 else (bool(v) if name == "soared" else float(v))
+    d["termination"] = termination
+    return d
+
 
 class NativeBatch:
     """One Rust batch of ``AOSoar-v0`` envs and the output arrays it writes into, allocated once:
@@ -66,9 +91,8 @@ class NativeBatch:
         self.reward = np.zeros(n, np.float64)
         self.terminated = np.zeros(n, bool)
         self.truncated = np.zeros(n, bool)
-        self.throttle_pct = np.zeros(n, np.float64)
-        self.cost = np.zeros(n, np.float64)
-        self.soared = np.zeros(n, bool)
+        self.info = np.zeros((n, INFO_LEN), np.float64)
+        self._now = np.zeros((n, INFO_LEN), np.float64)
         self.reset_done = False
 
     def reset(self, seed: int | None) -> None:
@@ -96,9 +120,14 @@ class NativeBatch:
     def step(self, actions: np.ndarray) -> None:
         """Step every env (in Rust threads, GIL released) with actions from ``check_actions``."""
         self.core.step(
-            actions, self.obs, self.reward, self.terminated, self.truncated, self.throttle_pct,
-            self.cost, self.soared, self.final_obs,
+            actions, self.obs, self.reward, self.terminated, self.truncated, self.info,
+            self.final_obs,
         )  # fmt: skip
+
+    def current_info(self) -> dict[str, np.ndarray]:
+        """Every env's ``info`` fields now (after a reset: its new episode's)."""
+        self.core.current_info(self._now)
+        return info_columns(self._now)
 
 
 class AOSoarVectorEnv(VectorEnv):
@@ -135,7 +164,6 @@ class AOSoarVectorEnv(VectorEnv):
         self.single_observation_space = self._batch.observation_space
         self.single_action_space = self._batch.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._resetting = np.zeros(self.num_envs, bool)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
     @property
@@ -170,29 +198,29 @@ class AOSoarVectorEnv(VectorEnv):
         if seed is None and not self._batch.reset_done:
             seed = int(self.np_random.integers(0, 2**63 - 1))
         self._batch.reset(seed)
-        self._resetting = np.zeros(self.num_envs, bool)
-        return self._batch.obs.copy(), {}
+        infos = self._infos(self._batch.current_info(), [None] * self.num_envs)
+        return self._batch.obs.copy(), infos
+
+    def _infos(self, columns: dict[str, np.ndarray], ends: list[str | None]) -> dict:
+        """Gymnasium's vector ``infos``: every field of a single env's ``info`` for every env, each
+        with its ``_key`` mask (all True: each env has an info at every step, as in
+        ``SyncVectorEnv``), ``termination`` an object array (None where the flight goes on)."""
+        infos = {}
+        everyone = np.ones(self.num_envs, bool)
+        for name, col in columns.items():
+            infos[name] = col
+            infos[f"_{name}"] = everyone.copy()
+        infos["termination"] = np.array(ends, dtype=object)
+        infos["_termination"] = everyone.copy()
+        return infos
 
     def step(self, actions):
         """Step every env; an env that ended on the previous step is reset instead (Gymnasium's
-        next-step autoreset: reward 0, not done). ``infos`` hold each flown decision's ``cost``,
-        ``throttle_pct`` and ``soared`` and, where the flight ended, its ``termination``, each
-        with its Gymnasium ``_key`` mask (False for the envs that were reset)."""
+        next-step autoreset: reward 0, not done, and the new episode's ``info``, as a single env's
+        ``reset`` gives it). ``infos`` hold every field of a single env's ``info`` (the decision's
+        cost and its terms, mean throttle, position, setpoint, airspeed, jet speed, slope, time,
+        soared, termination), the same values as ``SyncVectorEnv`` over single envs."""
         b = self._batch
         b.step(b.check_actions(actions))
-        flew = ~self._resetting
-        ends = b.core.terminations()
-        ended = np.array([e is not None for e in ends], bool)
-        infos = {
-            "cost": b.cost.copy(),
-            "_cost": flew.copy(),
-            "throttle_pct": b.throttle_pct.copy(),
-            "_throttle_pct": flew.copy(),
-            "soared": b.soared.copy(),
-            "_soared": flew.copy(),
-        }
-        if ended.any():
-            infos["termination"] = np.array(ends, dtype=object)
-            infos["_termination"] = ended
-        self._resetting = b.terminated | b.truncated
+        infos = self._infos(info_columns(b.info), b.core.terminations())
         return b.obs.copy(), b.reward.copy(), b.terminated.copy(), b.truncated.copy(), infos

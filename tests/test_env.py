@@ -172,11 +172,12 @@ def test_make_vec_env_i_equals_a_single_env_seeded_s_plus_i():
             assert r == steps[k][1][i] and term == steps[k][2][i] and trunc == steps[k][3][i]
         single.close()
     # Next-step autoreset: after the truncation, the next step resets (reward 0, not done), and
-    # its infos mask out the envs that flew no decision.
+    # its infos are the new episodes' first (time 0, no cost yet), as a single env's reset gives.
     assert steps[2][3].all()
     obs4, rew4, term4, trunc4, info4 = venv.step(actions)
     assert np.all(rew4 == 0.0) and not term4.any() and not trunc4.any()
-    assert not info4["_cost"].any() and steps[1][4]["_cost"].all()
+    assert np.all(info4["time"] == 0.0) and np.all(info4["cost"] == 0.0)
+    assert np.all(steps[1][4]["time"] > 1.9)
     # The episodes after the first are a single env's too: its reset() without a seed.
     later = [venv.step(actions) for _ in range(2)]
     again, _ = venv.reset()
@@ -195,6 +196,28 @@ def test_make_vec_env_i_equals_a_single_env_seeded_s_plus_i():
     venv.close()
 
 
+def test_vector_env_infos_are_those_of_gymnasiums_sync_vector_env():
+    """Every field of a single env's info, with the same values and masks as Gymnasium's own
+    SyncVectorEnv over single envs, at reset, over steps and through an autoreset."""
+    kw = dict(num_envs=2, decision_period_s=1.0, horizon_s=2.0)
+    native = gym.make_vec("AOSoar-v0", **kw)
+    sync = gym.make_vec("AOSoar-v0", vectorization_mode="sync", **kw)
+    outs = [(native.reset(seed=5)[1], sync.reset(seed=5)[1])]
+    actions = np.array([[0.4, -0.2], [-0.3, 0.1]], np.float32)
+    for _ in range(4):
+        outs.append((native.step(actions)[4], sync.step(actions)[4]))
+    for a, b in outs:
+        assert sorted(a) == sorted(b)
+        for key in b:
+            if b[key].dtype == object:
+                assert list(a[key]) == list(b[key]), key
+            else:
+                np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert np.all(outs[3][0]["time"] == 0.0)  # the autoreset step
+    native.close()
+    sync.close()
+
+
 def test_vector_env_infos_name_why_a_flight_ended():
     # Env 0 sent 1.5 m ahead of the edge at the lowest setpoint: the nozzle block (seed 1).
     venv = gym.make_vec("AOSoar-v0", num_envs=2, action_mode="absolute", decision_period_s=2.0)
@@ -204,7 +227,7 @@ def test_vector_env_infos_name_why_a_flight_ended():
         if term.any():
             break
     assert term[0] and not term[1]
-    assert info["_termination"].tolist() == [True, False]
+    assert info["_termination"].tolist() == [True, True]  # every env has an info (SyncVectorEnv)
     assert info["termination"][0].startswith(("crash", "left")) and info["termination"][1] is None
     venv.close()
 

@@ -84,3 +84,38 @@ def test_ppo_learns_on_the_sb3_vecenv_without_errors():
     model.learn(total_timesteps=32)
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (2, 2) and np.all(np.abs(action) <= 1.0)
+
+
+def test_sb3_vecenv_infos_are_dummyvecenvs_over_single_envs():
+    """Each step's infos (every field of a single env's info, the terminal observation, the
+    time-limit flag) and the reset infos are those of SB3's own DummyVecEnv over single envs."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    kw = dict(task="no_ramp", decision_period_s=1.0, horizon_s=2.0)
+    ours = AOSoarSB3VecEnv(2, **kw)
+    dummy = DummyVecEnv([lambda: gym.make("AOSoar-v0", **kw) for _ in range(2)])
+    ours.seed(21)
+    dummy.seed(21)
+    ours.reset()
+    dummy.reset()
+    actions = np.array([[0.3, -0.1], [-0.2, 0.2]], np.float32)
+
+    def same(a: dict, b: dict) -> None:
+        assert sorted(a) == sorted(b)
+        for key, value in b.items():
+            if isinstance(value, np.ndarray):
+                np.testing.assert_array_equal(a[key], value, err_msg=key)
+            else:
+                assert a[key] == value, key
+
+    ended = 0
+    for _ in range(3):
+        *_, done, infos = ours.step(actions)
+        ended += int(done.sum())
+        *_, done_d, infos_d = dummy.step(actions)
+        assert (done == done_d).all()
+        for a, b in zip(infos, infos_d, strict=True):
+            same(a, b)
+        for a, b in zip(ours.reset_infos, dummy.reset_infos, strict=True):
+            same(a, b)
+    assert ended == 2  # both episodes reached the horizon on the way, and were reset

@@ -3,7 +3,7 @@
 //! an episode that ended on one call is reset on the next, whose action it ignores; or, for
 //! stable-baselines3, in "same step" mode: reset at once, the final observation kept apart.
 
-use crate::episode::{Episode, OBSERVATION_LEN};
+use crate::episode::{Episode, INFO_LEN, OBSERVATION_LEN};
 use crate::flight::FlightError;
 use crate::task::Task;
 use aosoar_autopilot::ControllerConfig;
@@ -35,9 +35,7 @@ struct EnvStep<'a> {
     reward: &'a mut f64,
     term: &'a mut bool,
     trunc: &'a mut bool,
-    thr: &'a mut f64,
-    cost: &'a mut f64,
-    soared: &'a mut bool,
+    info: &'a mut [f64],
 }
 
 /// The seeds of an env's later episodes, drawn from the seed it was last reset with. The one
@@ -134,10 +132,10 @@ pub struct StepOut<'a> {
     pub reward: &'a mut [f64],
     pub terminated: &'a mut [bool],
     pub truncated: &'a mut [bool],
-    /// Mean throttle (%), cost, soared (as 0/1) of the decision.
-    pub throttle_pct: &'a mut [f64],
-    pub cost: &'a mut [f64],
-    pub soared: &'a mut [bool],
+    /// Each env's decision `info` (n x [`INFO_LEN`], [`crate::INFO_FIELDS`]): of the decision
+    /// flown, also where its episode ended and was reset in the same step; of the new episode
+    /// where the step reset it (next-step autoreset).
+    pub info: &'a mut [f64],
     /// The last observation of each env (n x 21): equal to `obs` unless an episode ended and was
     /// reset in the same step.
     pub final_obs: &'a mut [f32],
@@ -150,9 +148,7 @@ pub struct StepBuffers {
     pub reward: Vec<f64>,
     pub terminated: Vec<bool>,
     pub truncated: Vec<bool>,
-    pub throttle_pct: Vec<f64>,
-    pub cost: Vec<f64>,
-    pub soared: Vec<bool>,
+    pub info: Vec<f64>,
     pub final_obs: Vec<f32>,
 }
 
@@ -163,9 +159,7 @@ impl StepBuffers {
             reward: vec![0.0; n],
             terminated: vec![false; n],
             truncated: vec![false; n],
-            throttle_pct: vec![0.0; n],
-            cost: vec![0.0; n],
-            soared: vec![false; n],
+            info: vec![0.0; n * INFO_LEN],
             final_obs: vec![0.0; n * OBSERVATION_LEN],
         }
     }
@@ -176,9 +170,7 @@ impl StepBuffers {
             reward: &mut self.reward,
             terminated: &mut self.terminated,
             truncated: &mut self.truncated,
-            throttle_pct: &mut self.throttle_pct,
-            cost: &mut self.cost,
-            soared: &mut self.soared,
+            info: &mut self.info,
             final_obs: &mut self.final_obs,
         }
     }
@@ -314,9 +306,7 @@ impl Batch {
             reward,
             terminated,
             truncated,
-            throttle_pct,
-            cost,
-            soared,
+            info,
             final_obs,
         } = out;
         let work: Vec<EnvStep<'_>> = self
@@ -327,24 +317,18 @@ impl Batch {
             .zip(reward.iter_mut())
             .zip(terminated.iter_mut())
             .zip(truncated.iter_mut())
-            .zip(throttle_pct.iter_mut())
-            .zip(cost.iter_mut())
-            .zip(soared.iter_mut())
+            .zip(info.chunks_mut(INFO_LEN))
             .enumerate()
             .map(
-                |(i, ((((((((slot, obs), fin), reward), term), trunc), thr), cost), soared))| {
-                    EnvStep {
-                        i,
-                        slot,
-                        obs,
-                        fin,
-                        reward,
-                        term,
-                        trunc,
-                        thr,
-                        cost,
-                        soared,
-                    }
+                |(i, ((((((slot, obs), fin), reward), term), trunc), info))| EnvStep {
+                    i,
+                    slot,
+                    obs,
+                    fin,
+                    reward,
+                    term,
+                    trunc,
+                    info,
                 },
             )
             .collect();
@@ -353,11 +337,11 @@ impl Batch {
                 let e = maker.episode(seed)?;
                 w.obs.copy_from_slice(&e.observation());
                 w.fin.copy_from_slice(w.obs);
+                w.info.copy_from_slice(&e.info());
                 w.slot.episode = Some(e);
                 w.slot.needs_reset = false;
                 w.slot.last_end = None;
-                (*w.reward, *w.term, *w.trunc, *w.thr, *w.cost, *w.soared) =
-                    (0.0, false, false, 0.0, 0.0, false);
+                (*w.reward, *w.term, *w.trunc) = (0.0, false, false);
                 return Ok(());
             }
             let e = w
@@ -370,6 +354,7 @@ impl Batch {
             w.slot.last_end = d.end;
             w.obs.copy_from_slice(&e.observation());
             w.fin.copy_from_slice(w.obs);
+            w.info.copy_from_slice(&e.info());
             if same_step && w.slot.needs_reset {
                 let e = maker.episode(w.slot.seeds.next_seed())?;
                 w.obs.copy_from_slice(&e.observation());
@@ -377,10 +362,20 @@ impl Batch {
                 w.slot.needs_reset = false;
             }
             (*w.reward, *w.term, *w.trunc) = (d.reward, d.terminated, d.truncated);
-            (*w.thr, *w.cost, *w.soared) = (d.terms.throttle_pct, d.cost, d.soared);
             Ok(())
         };
         map_all(self.pool.as_ref(), work, run).map(|_| ())
+    }
+
+    /// Each env's `info` now (n x [`INFO_LEN`]): after a step that reset an env in the same
+    /// step, its new episode's (what a single env's `reset` returns); zeros before any reset.
+    pub fn current_info(&self, out: &mut [f64]) {
+        for (slot, row) in self.slots.iter().zip(out.chunks_mut(INFO_LEN)) {
+            match slot.episode.as_deref() {
+                Some(e) => row.copy_from_slice(&e.info()),
+                None => row.fill(0.0),
+            }
+        }
     }
 
     /// Why each env's flight ended on the last step (None where it flew on, or was reset).
@@ -436,6 +431,7 @@ mod tests {
                 &e.observation()[..],
                 &obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN]
             );
+            assert_eq!(&e.info()[..], &out.info[i * INFO_LEN..(i + 1) * INFO_LEN]);
         }
     }
 
@@ -478,5 +474,15 @@ mod tests {
         assert_eq!(same[1].obs, next[2].obs);
         assert_eq!(same[1].reward, next[1].reward);
         assert_eq!(same[0].obs, next[0].obs);
+        // The info of the decision flown, also in the step that reset it; next-step's reset step
+        // has the new episode's (time 0).
+        assert_eq!(same[1].info, next[1].info);
+        let time = crate::INFO_FIELDS
+            .iter()
+            .take_while(|f| f.0 != "time")
+            .map(|f| f.1)
+            .sum::<usize>();
+        assert!((0..n).all(|i| next[2].info[i * INFO_LEN + time] == 0.0));
+        assert!((0..n).all(|i| next[1].info[i * INFO_LEN + time] > 0.9));
     }
 }

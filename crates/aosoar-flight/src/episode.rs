@@ -17,6 +17,27 @@ use std::sync::Arc;
 /// Length of [`Episode::observation`].
 pub const OBSERVATION_LEN: usize = 21;
 
+/// The values of a decision's `info` (a single env's dict, a vector env's arrays), in order: each
+/// name with its number of entries. Units: cost terms as in [`CostTerms`], position and setpoint
+/// in the tunnel frame (m, truth, not what the aircraft knows), airspeed and jet speed m/s, slope
+/// deg, time s (since the episode began), soared 0 or 1.
+pub const INFO_FIELDS: [(&str, usize); 12] = [
+    ("cost", 1),
+    ("throttle_pct", 1),
+    ("abs_xdot", 1),
+    ("abs_zdot", 1),
+    ("abs_pitch_rate", 1),
+    ("position", 3),
+    ("setpoint", 3),
+    ("airspeed", 1),
+    ("jet_speed", 1),
+    ("slope_deg", 1),
+    ("time", 1),
+    ("soared", 1),
+];
+/// Entries of [`Episode::info`].
+pub const INFO_LEN: usize = 16;
+
 /// How an action moves the setpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ActionMode {
@@ -261,6 +282,32 @@ impl Episode {
         &self.task
     }
 
+    /// The last decision's `info` values ([`INFO_FIELDS`]); after a reset, the episode's start
+    /// (cost terms 0, time 0). Why the flight ended is [`Decision::end`].
+    pub fn info(&self) -> [f64; INFO_LEN] {
+        let d = &self.last;
+        let s = self.flight.sample();
+        let (p, sp) = (s.position_m, s.setpoint_m);
+        [
+            d.cost,
+            d.terms.throttle_pct,
+            d.terms.abs_xdot_mps,
+            d.terms.abs_zdot_mps,
+            d.terms.abs_pitch_rate_rad_s,
+            p[0],
+            p[1],
+            p[2],
+            sp[0],
+            sp[1],
+            sp[2],
+            s.airspeed_mps,
+            s.jet_speed_mps,
+            s.slope_deg,
+            d.time_s,
+            f64::from(u8::from(d.soared)),
+        ]
+    }
+
     /// What the aircraft itself knows, as f32: motion-capture position (3, m), velocity estimate
     /// (3, m/s), roll/pitch/yaw estimate (3, rad), gyro rates (3, rad/s), airspeed (m/s), the last
     /// throttle command (%), the last decision's mean cost terms (throttle %, |xdot|, |zdot|, |q|),
@@ -296,6 +343,16 @@ impl Episode {
             sp[2],
         ];
         v.map(|x| x as f32)
+    }
+}
+
+#[cfg(test)]
+mod info_layout {
+    use super::*;
+
+    #[test]
+    fn info_fields_fill_info_len() {
+        assert_eq!(INFO_FIELDS.iter().map(|f| f.1).sum::<usize>(), INFO_LEN);
     }
 }
 

@@ -11,7 +11,7 @@ pub mod schedule;
 pub mod task;
 
 pub use cost::{CostGains, CostTerms};
-pub use episode::{Decision, Episode, OBSERVATION_LEN};
+pub use episode::{Decision, Episode, INFO_FIELDS, INFO_LEN, OBSERVATION_LEN};
 pub use flight::{Flight, FlightError, Sample, Setup};
 pub use schedule::Schedule;
 pub use task::Task;

@@ -584,24 +584,22 @@ struct EnvCore {
     trace: Vec<aosoar_flight::Sample>,
 }
 
+/// A single env's `info`: the episode's [`aosoar_flight::INFO_FIELDS`] (the vector envs' rows hold
+/// the same numbers) and why the flight ended.
 fn decision_info<'py>(py: Python<'py>, e: &aosoar_flight::Episode) -> PyResult<Bound<'py, PyDict>> {
-    let d = e.last();
-    let f = e.flight();
-    let s = f.sample();
+    let values = e.info();
     let info = PyDict::new(py);
-    info.set_item("cost", d.cost)?;
-    info.set_item("throttle_pct", d.terms.throttle_pct)?;
-    info.set_item("abs_xdot", d.terms.abs_xdot_mps)?;
-    info.set_item("abs_zdot", d.terms.abs_zdot_mps)?;
-    info.set_item("abs_pitch_rate", d.terms.abs_pitch_rate_rad_s)?;
-    info.set_item("position", PyArray1::from_slice(py, &s.position_m))?;
-    info.set_item("setpoint", PyArray1::from_slice(py, &s.setpoint_m))?;
-    info.set_item("airspeed", s.airspeed_mps)?;
-    info.set_item("jet_speed", s.jet_speed_mps)?;
-    info.set_item("slope_deg", s.slope_deg)?;
-    info.set_item("time", d.time_s)?;
-    info.set_item("soared", d.soared)?;
-    info.set_item("termination", d.end.map(|e| e.reason()))?;
+    let mut at = 0;
+    for (name, width) in aosoar_flight::INFO_FIELDS {
+        let v = &values[at..at + width];
+        match (name, width) {
+            ("soared", _) => info.set_item(name, v[0] != 0.0)?,
+            (_, 1) => info.set_item(name, v[0])?,
+            _ => info.set_item(name, PyArray1::from_slice(py, v))?,
+        }
+        at += width;
+    }
+    info.set_item("termination", e.last().end.map(|e| e.reason()))?;
     Ok(info)
 }
 
@@ -904,9 +902,7 @@ impl VecEnvCore {
         mut reward: numpy::PyReadwriteArray1<'_, f64>,
         mut terminated: numpy::PyReadwriteArray1<'_, bool>,
         mut truncated: numpy::PyReadwriteArray1<'_, bool>,
-        mut throttle_pct: numpy::PyReadwriteArray1<'_, f64>,
-        mut cost: numpy::PyReadwriteArray1<'_, f64>,
-        mut soared: numpy::PyReadwriteArray1<'_, bool>,
+        mut info: numpy::PyReadwriteArray2<'_, f64>,
         mut final_obs: numpy::PyReadwriteArray2<'_, f32>,
     ) -> PyResult<()> {
         let actions = actions.as_slice().map_err(value_error)?.to_vec();
@@ -915,9 +911,7 @@ impl VecEnvCore {
             reward: reward.as_slice_mut().map_err(value_error)?,
             terminated: terminated.as_slice_mut().map_err(value_error)?,
             truncated: truncated.as_slice_mut().map_err(value_error)?,
-            throttle_pct: throttle_pct.as_slice_mut().map_err(value_error)?,
-            cost: cost.as_slice_mut().map_err(value_error)?,
-            soared: soared.as_slice_mut().map_err(value_error)?,
+            info: info.as_slice_mut().map_err(value_error)?,
             final_obs: final_obs.as_slice_mut().map_err(value_error)?,
         };
         let n = self.batch.len();
@@ -928,9 +922,7 @@ impl VecEnvCore {
             ("reward", out.reward.len(), n),
             ("terminated", out.terminated.len(), n),
             ("truncated", out.truncated.len(), n),
-            ("throttle_pct", out.throttle_pct.len(), n),
-            ("cost", out.cost.len(), n),
-            ("soared", out.soared.len(), n),
+            ("info", out.info.len(), n * aosoar_flight::INFO_LEN),
         ];
         if let Some((name, got, want)) = sizes.iter().find(|(_, got, want)| got != want) {
             return Err(value_error(format!(
@@ -944,6 +936,21 @@ impl VecEnvCore {
     #[getter]
     fn num_envs(&self) -> usize {
         self.batch.len()
+    }
+
+    /// Each env's `info` values now into `out` (n x INFO_LEN, float64): after a same-step
+    /// autoreset, the new episodes' (what a single env's `reset` returns).
+    fn current_info(&self, mut out: numpy::PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        let out = out.as_slice_mut().map_err(value_error)?;
+        let want = self.batch.len() * aosoar_flight::INFO_LEN;
+        if out.len() != want {
+            return Err(value_error(format!(
+                "out: expected {want} values, got {}",
+                out.len()
+            )));
+        }
+        self.batch.current_info(out);
+        Ok(())
     }
 
     /// Why each env's flight ended on the last step: `info["termination"]` of a single env
@@ -1015,5 +1022,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<EnvCore>()?;
     m.add_class::<VecEnvCore>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The numbers of an env's `info`, in order: (name, entries), as the vector envs' rows hold them.
+    m.add("INFO_FIELDS", aosoar_flight::INFO_FIELDS.to_vec())?;
     Ok(())
 }
