@@ -109,6 +109,7 @@ class AOSoarEnv(gym.Env):
             action_mode, self._core.region_from_edge
         )
         self._reset_done = False
+        self._ended = False
         self._seeded = False
         self._config = config
         self._view = None
@@ -163,6 +164,7 @@ class AOSoarEnv(gym.Env):
             obs, info = self._core.reset(int(self.np_random.integers(0, 2**63 - 1)))
         self._seeded = True
         self._reset_done = True
+        self._ended = False
         if self._track is not None:
             self._track.clear()
             self._record(info)
@@ -176,8 +178,13 @@ class AOSoarEnv(gym.Env):
             raise ValueError(f"action: {a} is not finite")
         if not self._reset_done:
             raise ValueError("step() before reset(): call reset() first")
+        if self._ended:
+            raise ValueError(
+                "step() after the episode ended (terminated or truncated): call reset() first"
+            )
         a = np.clip(a, self.action_space.low, self.action_space.high)
         out = self._core.step(float(a[0]), float(a[1]), self.action_mode == "absolute")
+        self._ended = bool(out[2] or out[3])
         if self._track is not None:
             if self._core.trace_every > 0:
                 ticks = self._core.trace()

@@ -115,6 +115,19 @@ def test_bad_inputs_raise_and_leave_the_env_usable(env):
         gym.make("AOSoar-v0", action_mode="sideways")
 
 
+def test_a_step_after_the_episode_ended_asks_for_a_reset():
+    e = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0, horizon_s=2.0).unwrapped
+    e.reset(seed=0)
+    e.step(np.zeros(2, np.float32))
+    *_, truncated, _ = e.step(np.zeros(2, np.float32))
+    assert truncated
+    with pytest.raises(ValueError, match="ended.*reset"):
+        e.step(np.zeros(2, np.float32))
+    e.reset()
+    e.step(np.zeros(2, np.float32))
+    e.close()
+
+
 def test_a_refused_action_changes_nothing_a_twin_env_would_see():
     """NaN and inf actions raise, and the episode goes on bit for bit as if they never came."""
     a = gym.make("AOSoar-v0", task="default", decision_period_s=1.0)
