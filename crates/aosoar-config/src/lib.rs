@@ -128,6 +128,15 @@ pub fn config_dir() -> std::path::PathBuf {
     }
 }
 
+/// The shared CFD fields of the tunnel (tests and calibration only, never copied into the
+/// repository): `$AOSOAR_CFD_DIR` if set, else `../shared/data/ojf-cfd` beside this checkout.
+pub fn cfd_dir() -> std::path::PathBuf {
+    match std::env::var_os("AOSOAR_CFD_DIR") {
+        Some(dir) => dir.into(),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/ojf-cfd"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -243,10 +243,7 @@ fn bands(source: &WindSource, jet: f64, slope: f64) -> Vec<(f64, f64, f64)> {
 /// both. Skips with a message where `../shared/data/ojf-cfd` (or `AOSOAR_CFD_DIR`) is absent.
 #[test]
 fn where_the_band_misses_the_issues_window_the_cfd_fields_miss_it_too() {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let dir = std::env::var_os("AOSOAR_CFD_DIR")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/data/ojf-cfd"));
+    let dir = aosoar_config::cfd_dir();
     if !dir.join("2d_ojf_213_8.5.csv").exists() {
         println!(
             "SKIPPED: CFD folder {} not found (set AOSOAR_CFD_DIR to run this comparison)",

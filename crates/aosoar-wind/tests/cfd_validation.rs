@@ -9,7 +9,6 @@
 
 use aosoar_config::TunnelGeometry;
 use aosoar_wind::{BuiltinWind, WindParams, WindSource};
-use std::path::PathBuf;
 use std::sync::Arc;
 
 #[derive(serde::Deserialize)]
@@ -94,10 +93,7 @@ fn cfd_ramp(c: &Cfd, lip_z: f64) -> (f64, f64, f64, f64, f64) {
 
 #[test]
 fn builtin_model_matches_both_cfd_fields() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let dir = std::env::var_os("AOSOAR_CFD_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/data/ojf-cfd"));
+    let dir = aosoar_config::cfd_dir();
     if !dir.join("2d_ojf_213_8.5.csv").exists() {
         println!(
             "SKIPPED: CFD folder {} not found (set AOSOAR_CFD_DIR to run the validation)",
@@ -183,10 +179,7 @@ fn builtin_model_matches_both_cfd_fields() {
 
 #[test]
 fn gridded_cfd_field_reproduces_its_nodes() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let dir = std::env::var_os("AOSOAR_CFD_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/data/ojf-cfd"));
+    let dir = aosoar_config::cfd_dir();
     let path = dir.join("2d_ojf_213_8.5.csv");
     if !path.exists() {
         println!("SKIPPED: {} not found (set AOSOAR_CFD_DIR)", path.display());
