@@ -174,19 +174,7 @@ fn stable_points(jet: f64, slope: f64) -> Vec<(f64, f64)> {
 /// (docs/physics.md).
 #[test]
 fn a_band_5_to_30_cm_tall_crosses_the_window_ahead_of_the_top_edge() {
-    let c = cfg();
-    let mut s = wind().sampler();
-    s.set_conditions(8.5, 23.2);
-    let (x_top, z_top) = c.tunnel.ramp_top_edge(23.2);
-    let all: Vec<(f64, f64, f64)> =
-        soaring_equilibria(polar(), &s, &c.tunnel, 23.2, &SearchWindow::default())
-            .into_iter()
-            .filter(|e| e.stable && e.z_m - z_top <= 1.5)
-            .map(|e| {
-                let band = band_thickness(polar(), &s, e.x_m, e.z_m, 0.1);
-                (e.x_m - x_top, e.z_m - z_top, band)
-            })
-            .collect();
+    let all = bands(&wind(), 8.5, 23.2);
     let thick = |p: &(f64, f64, f64)| (0.05..=0.30).contains(&p.2);
     for (name, a, b) in [
         ("more than 1 m behind", f64::MIN, -1.0),
