@@ -21,13 +21,14 @@ import aosoar_env.vector
 from . import _core
 
 
+def _timed(f) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
 def _best(f, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    return min(_timed(f) for _ in range(repeats))
 
 
 _WORKER_CORE = None
@@ -46,12 +47,6 @@ def _process_steps(decisions: int) -> float:
     t0 = time.perf_counter()
     for _ in range(decisions):
         _WORKER_CORE.step(0.0, 0.0)
-    return time.perf_counter() - t0
-
-
-def _timed(f) -> float:
-    t0 = time.perf_counter()
-    f()
     return time.perf_counter() - t0
 
 

@@ -36,10 +36,8 @@ def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
 
 def info_dict(columns: dict[str, np.ndarray], i: int, termination: str | None) -> dict:
     """Env i's ``info`` as a single env gives it (floats, arrays for the vectors, a bool)."""
-    d = {}
-    for name, col in columns.items():
-        v = col[i]
-        d[name] = v.copy() if col.ndim == 2 else (bool(v) if name == "soared" else float(v))
+    # ``info_columns`` has the types already: ``item()`` gives a float, or a bool for ``soared``.
+    d = {name: col[i].copy() if col.ndim == 2 else col[i].item() for name, col in columns.items()}
     d["termination"] = termination
     return d
 
