@@ -877,13 +877,11 @@ impl VecEnvCore {
         mut obs: numpy::PyReadwriteArray2<'_, f32>,
     ) -> PyResult<()> {
         let obs = obs.as_slice_mut().map_err(value_error)?;
-        let want = self.batch.len() * aosoar_flight::episode::OBSERVATION_LEN;
-        if obs.len() != want {
-            return Err(value_error(format!(
-                "obs: expected {want} values, got {}",
-                obs.len()
-            )));
-        }
+        check_sizes(&[(
+            "obs",
+            obs.len(),
+            self.batch.len() * aosoar_flight::episode::OBSERVATION_LEN,
+        )])?;
         let batch = &mut self.batch;
         py.detach(|| match seed {
             Some(s) => batch.reset(s, obs),
@@ -916,19 +914,14 @@ impl VecEnvCore {
         };
         let n = self.batch.len();
         let obs_len = n * aosoar_flight::episode::OBSERVATION_LEN;
-        let sizes = [
+        check_sizes(&[
             ("obs", out.obs.len(), obs_len),
             ("final_obs", out.final_obs.len(), obs_len),
             ("reward", out.reward.len(), n),
             ("terminated", out.terminated.len(), n),
             ("truncated", out.truncated.len(), n),
             ("info", out.info.len(), n * aosoar_flight::INFO_LEN),
-        ];
-        if let Some((name, got, want)) = sizes.iter().find(|(_, got, want)| got != want) {
-            return Err(value_error(format!(
-                "{name}: expected {want} values, got {got}"
-            )));
-        }
+        ])?;
         let batch = &mut self.batch;
         py.detach(|| batch.step(&actions, out)).map_err(value_error)
     }
@@ -942,13 +935,7 @@ impl VecEnvCore {
     /// autoreset, the new episodes' (what a single env's `reset` returns).
     fn current_info(&self, mut out: numpy::PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         let out = out.as_slice_mut().map_err(value_error)?;
-        let want = self.batch.len() * aosoar_flight::INFO_LEN;
-        if out.len() != want {
-            return Err(value_error(format!(
-                "out: expected {want} values, got {}",
-                out.len()
-            )));
-        }
+        check_sizes(&[("out", out.len(), self.batch.len() * aosoar_flight::INFO_LEN)])?;
         self.batch.current_info(out);
         Ok(())
     }
@@ -961,6 +948,17 @@ impl VecEnvCore {
             .iter()
             .map(|e| e.map(|e| e.reason()))
             .collect()
+    }
+}
+
+/// The first of `(argument, values given, values expected)` whose sizes differ, as a
+/// `ValueError` naming it.
+fn check_sizes(sizes: &[(&str, usize, usize)]) -> PyResult<()> {
+    match sizes.iter().find(|(_, got, want)| got != want) {
+        Some((name, got, want)) => Err(value_error(format!(
+            "{name}: expected {want} values, got {got}"
+        ))),
+        None => Ok(()),
     }
 }
 
