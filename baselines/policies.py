@@ -6,7 +6,9 @@
 * ``"random"``: uniform random actions from the env's action space, seeded;
 * ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`);
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``;
-* a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``.
+* a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
+  a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
+  observation statistics saved beside it (loaded with it; refused if they are missing).
 
 Each returns an object with stable-baselines3's ``predict(obs, state=None, episode_start=None,
 deterministic=True) -> (action, state)``.
@@ -14,7 +16,9 @@ deterministic=True) -> (action, state)``.
 
 from __future__ import annotations
 
+import json
 import os
+import re
 
 import numpy as np
 
@@ -81,13 +85,43 @@ def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
         raise ValueError(
             f"policy: cannot tell PPO from SAC for {path!r}; write ppo:PATH or sac:PATH"
         )
-    stats = path[: -len(".zip")] + "_vecnormalize.pkl" if path.endswith(".zip") else None
+    stats = _normalizer_path(path)
     normalizer = None
-    if stats and os.path.isfile(stats):
+    if stats is not None:
         with open(stats, "rb") as f:
             normalizer = pickle.load(f)
         normalizer.training = False
     return Trained(model, normalizer)
+
+
+def _normalizer_path(path: str) -> str | None:
+    """The observation statistics saved with the model at ``path``: ``<stem>_vecnormalize.pkl``
+    beside a final model (``baselines.train``), ``<prefix>_vecnormalize_<N>_steps.pkl`` beside
+    SB3's checkpoint ``<prefix>_<N>_steps.zip``; None for a model trained without them. A
+    checkpoint or a recorded model whose statistics are missing raises: without them the policy
+    would be fed raw observations and act on them silently."""
+    if not path.endswith(".zip"):
+        return None
+    stem = path[: -len(".zip")]
+    checkpoint = re.fullmatch(r"(.*)_(\d+)_steps", stem)
+    if checkpoint:
+        stats = f"{checkpoint[1]}_vecnormalize_{checkpoint[2]}_steps.pkl"
+        expected = True  # baselines.train saves the statistics with every checkpoint
+    else:
+        stats = stem + "_vecnormalize.pkl"
+        record = stem + ".json"
+        expected = False
+        if os.path.isfile(record):
+            with open(record) as f:
+                expected = bool(json.load(f).get("vecnormalize"))
+    if os.path.isfile(stats):
+        return stats
+    if expected:
+        raise ValueError(
+            f"policy: {path!r} was trained on normalised observations, but their statistics "
+            f"{stats!r} are missing"
+        )
+    return None
 
 
 def _env_setting(env, name: str):
@@ -95,7 +129,11 @@ def _env_setting(env, name: str):
     wrapped or not)."""
     if hasattr(env, "env_method"):  # an SB3 VecEnv (Gymnasium's vector envs have none)
         return env.get_attr(name)[0]
-    return getattr(getattr(env, "unwrapped", env), name)
+    inner = getattr(env, "unwrapped", env)
+    if not hasattr(inner, name) and hasattr(inner, "get_attr"):
+        # Gymnasium's SyncVectorEnv / AsyncVectorEnv over single envs.
+        return inner.get_attr(name)[0]
+    return getattr(inner, name)
 
 
 def _single_spaces(env):

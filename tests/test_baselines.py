@@ -1,6 +1,7 @@
 """Issue #5: AOSearch exactly as the paper's Algorithm 1, the policy factory, and the benchmark's
 metrics and files."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -141,8 +142,40 @@ def test_make_policy_names_and_errors():
 
     dummy = DummyVecEnv([lambda: gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)])
     assert make_policy("aosearch", dummy).max_step_m == 0.3
+    # And Gymnasium's vector envs over single envs (their settings through get_attr).
+    sync = gym.make_vec("AOSoar-v0", 2, vectorization_mode="sync", task="no_ramp")
+    for name in ("hold", "aosearch"):
+        make_policy(name, sync)
+    sync.close()
     with pytest.raises(ValueError, match="no such file"):
         make_policy("/nonexistent/ppo.zip", env)
+
+
+def test_a_trained_model_or_checkpoint_loads_with_its_observation_statistics(tmp_path):
+    import shutil
+
+    from baselines.policies import TRAINED, load_sb3
+
+    # The final model: its record names the statistics.
+    assert load_sb3(os.path.join(TRAINED, "ppo_default.zip")).normalizer is not None
+    # An SB3 checkpoint, <prefix>_<N>_steps.zip beside <prefix>_vecnormalize_<N>_steps.pkl.
+    shutil.copy(os.path.join(TRAINED, "ppo_default.zip"), tmp_path / "ppo_default_50_steps.zip")
+    with pytest.raises(ValueError, match="statistics .*_vecnormalize_50_steps.pkl.* are missing"):
+        load_sb3(tmp_path / "ppo_default_50_steps.zip")
+    shutil.copy(
+        os.path.join(TRAINED, "ppo_default_vecnormalize.pkl"),
+        tmp_path / "ppo_default_vecnormalize_50_steps.pkl",
+    )
+    loaded = load_sb3(tmp_path / "ppo_default_50_steps.zip")
+    assert loaded.normalizer is not None and not loaded.normalizer.training
+    # A recorded model whose statistics went missing is refused, not run on raw observations.
+    shutil.copy(os.path.join(TRAINED, "ppo_default.zip"), tmp_path / "ppo_default.zip")
+    shutil.copy(os.path.join(TRAINED, "ppo_default.json"), tmp_path / "ppo_default.json")
+    with pytest.raises(ValueError, match="are missing"):
+        load_sb3(tmp_path / "ppo_default.zip")
+    # A model with no record and no statistics was trained on raw observations.
+    shutil.copy(os.path.join(TRAINED, "sac_default.zip"), tmp_path / "sac_plain.zip")
+    assert load_sb3(tmp_path / "sac_plain.zip").normalizer is None
 
 
 def test_metrics_of_a_synthetic_log():

@@ -22,6 +22,9 @@ def test_trained_policy_loads_acts_and_has_its_record(algo):
     assert record["decisions"] > 0 and "seed" in record
     env = gym.make("AOSoar-v0", task="default", decision_period_s=1.0, horizon_s=3.0)
     policy = make_policy(algo, env, seed=0)
+    # Trained on normalised observations, it acts on them: the statistics came with it.
+    assert record["config"]["normalize_obs"] and record["vecnormalize"]
+    assert policy.normalizer is not None and not policy.normalizer.training
     obs, _ = env.reset(seed=1000)
     for _ in range(3):
         action, _ = policy.predict(obs, deterministic=True)
