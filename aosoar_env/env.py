@@ -44,6 +44,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
+from ._args import seed_value
 
 OBSERVATION_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "airspeed",
@@ -155,9 +156,11 @@ class AOSoarEnv(gym.Env):
         reset started (the rule by which a vector env's envs draw their later episodes, so env i
         of a vector env seeded s equals this env seeded s + i through every episode), or, before
         any seeded reset, one drawn from ``np_random``. ``options`` are not used."""
+        if seed is not None:
+            seed = seed_value(seed)
         super().reset(seed=seed)
         if seed is not None:
-            obs, info = self._core.reset(int(seed) % 2**64)
+            obs, info = self._core.reset(seed)
         elif self._seeded:
             obs, info = self._core.reset(None)
         else:

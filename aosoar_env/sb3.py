@@ -26,6 +26,8 @@ import os
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
+from ._args import seed_value
+from .env import AOSoarEnv
 from .vector import NativeBatch, info_columns, info_dict
 
 # The settings every env of the batch shares, what ``get_attr`` answers.
@@ -85,12 +87,12 @@ class AOSoarSB3VecEnv(VecEnv):
         """Seed the next ``reset``: env i gets ``seed + i``."""
         if seed is None:
             seed = int(self._rng.integers(0, 2**32 - 1))
+        seed = seed_value(seed, count=self.num_envs)
         self._seeds = [seed + i for i in range(self.num_envs)]
         return list(self._seeds)
 
     def step_async(self, actions: np.ndarray) -> None:
-        a = np.asarray(actions, dtype=np.float64)
-        self._actions = self._batch.check_actions(a.reshape(self.num_envs, -1) if a.size else a)
+        self._actions = self._batch.check_actions(actions)
 
     def step_wait(self):
         if self._actions is None:
@@ -134,7 +136,9 @@ class AOSoarSB3VecEnv(VecEnv):
                 f"AOSoarSB3VecEnv envs have no attribute {attr_name!r}; they share "
                 f"{', '.join(_SHARED)}"
             )
-        return [getattr(self, attr_name) for _ in self._indices(indices)]
+        # ``metadata`` is the envs' own (as DummyVecEnv's envs give it), not VecEnv's.
+        value = AOSoarEnv.metadata if attr_name == "metadata" else getattr(self, attr_name)
+        return [value for _ in self._indices(indices)]
 
     def set_attr(self, attr_name: str, value, indices=None) -> None:
         raise AttributeError(f"AOSoarSB3VecEnv: {attr_name!r} cannot be set per env")

@@ -16,6 +16,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
+from ._args import seed_value, whole_number
 from .env import OBSERVATION_NAMES, check_modes, single_spaces
 
 #: The numbers of an env's ``info`` in the order the Rust batch writes them: (name, entries).
@@ -63,17 +64,19 @@ class NativeBatch:
         autoreset: str = "next_step",
     ):
         check_modes(action_mode, None)
+        num_envs = whole_number(num_envs, "num_envs", 1)
+        threads = None if threads is None else whole_number(threads, "threads", 1)
         config = None if config is None else os.fspath(config)
         decision_period_s = None if decision_period_s is None else float(decision_period_s)
         horizon_s = None if horizon_s is None else float(horizon_s)
         self.core = _core.VecEnvCore(
-            os.fspath(task), int(num_envs), action_mode == "absolute", bool(turbulence),
+            os.fspath(task), num_envs, action_mode == "absolute", bool(turbulence),
             decision_period_s, horizon_s, threads, config, autoreset=autoreset,
         )  # fmt: skip
         single = _core.EnvCore(
             os.fspath(task), decision_period_s=decision_period_s, horizon_s=horizon_s, config=config
         )
-        self.num_envs = int(num_envs)
+        self.num_envs = num_envs
         self.task_name = single.task_name
         self.max_step_m = single.max_step_m
         self.decision_period_s = single.decision_period_s
@@ -99,7 +102,9 @@ class NativeBatch:
         single env's unseeded ``reset()`` does."""
         if seed is None and not self.reset_done:
             raise ValueError("reset(): the first reset needs a seed")
-        self.core.reset(None if seed is None else int(seed) % 2**64, self.obs)
+        if seed is not None:
+            seed = seed_value(seed, count=self.num_envs)
+        self.core.reset(seed, self.obs)
         self.reset_done = True
 
     def check_actions(self, actions) -> np.ndarray:
@@ -188,8 +193,8 @@ class AOSoarVectorEnv(VectorEnv):
         with the next episode of its own stream (before any seeded reset, from a base drawn from
         ``np_random``). Partial resets (``options["reset_mask"]``) and per-env seed lists are not
         supported and raise ``ValueError``."""
-        if seed is not None and not isinstance(seed, (int, np.integer)):
-            raise ValueError(f"seed: {seed!r} must be one integer (env i gets seed + i)")
+        if seed is not None:
+            seed = seed_value(seed, count=self.num_envs)
         if options:
             raise ValueError(f"options: {sorted(options)} are not supported (no partial resets)")
         super().reset(seed=seed)

@@ -254,6 +254,30 @@ def test_vector_env_refuses_what_it_does_not_support():
     venv.close()
 
 
+def test_seeds_are_integers_within_the_cores_64_bits_and_never_wrap_round():
+    env = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)
+    venv = gym.make_vec("AOSoar-v0", num_envs=2, task="no_ramp", decision_period_s=1.0)
+    for reset in (env.reset, venv.reset):
+        for bad in (-1, 2**64, 2.5, True):
+            with pytest.raises(ValueError, match="seed"):
+                reset(seed=bad)
+    with pytest.raises(ValueError, match=r"env i gets seed \+ i"):
+        venv.reset(seed=2**64 - 1)  # env 1 would need 2**64
+    # The top seed is a seed of its own, and numpy integers seed as Python ones do.
+    top, _ = env.reset(seed=2**64 - 1)
+    zero, _ = env.reset(seed=0)
+    assert not np.array_equal(top, zero)
+    np.testing.assert_array_equal(venv.reset(seed=np.int64(3))[0], venv.reset(seed=3)[0])
+    np.testing.assert_array_equal(env.reset(seed=np.uint64(4))[0], env.reset(seed=4)[0])
+    for bad in (2.7, -1, 0):
+        with pytest.raises(ValueError, match="num_envs"):
+            gym.make_vec("AOSoar-v0", num_envs=bad, task="no_ramp")
+    with pytest.raises(ValueError, match="threads"):
+        gym.make_vec("AOSoar-v0", num_envs=2, task="no_ramp", threads=-1)
+    env.close()
+    venv.close()
+
+
 def test_decision_periods_are_whole_ticks_and_fit_the_horizon():
     with pytest.raises(ValueError, match="not a whole number of the plant's 0.002 s ticks"):
         gym.make("AOSoar-v0", task="no_ramp", decision_period_s=0.003)

@@ -71,8 +71,24 @@ def test_sb3_vecenv_rejects_bad_input():
     with pytest.raises(ValueError, match="finite"):
         venv.step(np.array([[np.nan, 0.0], [0.0, 0.0]]))
     venv.step(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="shape"):
+        venv.step(np.zeros(4))  # (n, 2), not flattened
+    for bad in (-1, 2**64 - 1, 1.5):  # env 1 of 2**64 - 1 would need 2**64
+        with pytest.raises(ValueError, match="seed"):
+            venv.seed(bad)
     with pytest.raises(ValueError, match="action_mode"):
         AOSoarSB3VecEnv(1, action_mode="sideways")
+    with pytest.raises(ValueError, match="num_envs"):
+        AOSoarSB3VecEnv(2.7)
+
+
+def test_sb3_vecenv_get_attr_metadata_is_the_envs_as_in_dummyvecenv():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    dummy = DummyVecEnv([lambda: gym.make("AOSoar-v0", task="no_ramp")] * 2)
+    ours = AOSoarSB3VecEnv(2, "no_ramp")
+    assert ours.get_attr("metadata") == dummy.get_attr("metadata")
+    assert ours.get_attr("metadata")[0]["render_fps"] > 0
 
 
 def test_ppo_learns_on_the_sb3_vecenv_without_errors():
