@@ -148,10 +148,18 @@ fn standby_hold_within_5_cm() {
 /// stays there (5 s means, the search's averaging window), position held within 10 cm.
 #[test]
 fn zero_throttle_at_an_equilibrium() {
-    for (seed, dx) in [(3, 0.5), (4, 0.9)] {
-        let sp = equilibrium(8.5, 23.2, dx);
+    // The 8.5 m/s and 23.2 deg, then the faster jets of `wind_sweep` (9.8 m/s) and of
+    // `default`'s corner (10 m/s, 26 deg), whose equilibria need the nose 17-20 deg down
+    // (pitch = alpha + flight path): the same gains hold them all.
+    for (seed, jet, slope, dx) in [
+        (3, 8.5, 23.2, 0.5),
+        (4, 8.5, 23.2, 0.9),
+        (5, 9.8, 23.2, 0.5),
+        (6, 10.0, 26.0, 0.5),
+    ] {
+        let sp = equilibrium(jet, slope, dx);
         let mut f = Flight::new(
-            setup(Schedule::constant(8.5), Schedule::constant(23.2), true),
+            setup(Schedule::constant(jet), Schedule::constant(slope), true),
             sp,
             seed,
         )
@@ -163,7 +171,7 @@ fn zero_throttle_at_an_equilibrium() {
             .fold(0.0, f64::max);
         let err = max_after(&tr, 30.0, &tr.err);
         println!(
-            "equilibrium {dx} m ahead of the edge: worst 5-s mean throttle after 30 s {worst:.2} %, max error {err:.3} m"
+            "equilibrium at {jet} m/s, {slope} deg, {dx} m ahead of the edge: worst 5-s mean throttle after 30 s {worst:.2} %, max error {err:.3} m"
         );
         assert!(worst < 1.0);
         assert!(err <= 0.10);
