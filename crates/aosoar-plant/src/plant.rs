@@ -53,7 +53,10 @@ pub struct InitialState {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WindAtAircraft {
     pub mean_t: Vector3<f64>,
+    /// The gust the airframe feels (u and w span-averaged over the wing).
     pub gust_t: Vector3<f64>,
+    /// The gust at a point, what the pitot reads.
+    pub point_gust_t: Vector3<f64>,
     pub turbulence_intensity: f64,
 }
 
@@ -203,22 +206,27 @@ impl Plant {
         let r_tb = self.state.rotation_tb();
         let mut rotation_b = air_rotation_b(&mean.gradient, &r_tb);
         let mut gust_t = Vector3::zeros();
+        let mut point_gust_t = Vector3::zeros();
         if self.turbulence_enabled && self.jet_speed_mps > 0.0 {
             let airspeed = (mean_t - self.state.velocity_t).norm();
             let g = self.turbulence.step(airspeed, ti * self.jet_speed_mps);
             // Dryden gusts are body-axis components (MIL-F-8785C) at a point; the wing feels the
-            // span average of u and w (aosoar_wind::span_average_factor), v acts on the fin.
+            // span average of u and w (aosoar_wind::span_average_factor), v acts on the fin. The
+            // pitot is a point probe: it reads the point gust.
             let k = self.gust_span_average;
+            point_gust_t = r_tb * Vector3::from(g.velocity);
             gust_t = r_tb * Vector3::new(k * g.velocity[0], g.velocity[1], k * g.velocity[2]);
             rotation_b += Vector3::from(g.rotation);
         }
         self.wind_at_aircraft = WindAtAircraft {
             mean_t,
             gust_t,
+            point_gust_t,
             turbulence_intensity: ti,
         };
         AirAtAircraft {
             velocity_t: mean_t + gust_t,
+            at_pitot_t: mean_t + point_gust_t,
             rotation_b,
         }
     }
@@ -246,7 +254,7 @@ impl Plant {
         let specific_force_b = force_b / self.mass.mass_kg;
         let v_air_b = s
             .attitude_nb
-            .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - air.velocity_t)));
+            .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - air.at_pitot_t)));
         self.sensors.read(&SensorTruth {
             time_s: self.time_s,
             omega_b: &s.omega_b,
@@ -353,7 +361,10 @@ impl Plant {
 /// The air at the aircraft, held over one tick.
 #[derive(Debug, Clone, Copy)]
 struct AirAtAircraft {
+    /// What the airframe flies in: the mean wind plus the span-averaged gust, tunnel frame.
     velocity_t: Vector3<f64>,
+    /// What the pitot reads: the mean wind plus the gust at a point, tunnel frame.
+    at_pitot_t: Vector3<f64>,
     rotation_b: Vector3<f64>,
 }
 

@@ -6,6 +6,7 @@ use aosoar_plant::aero::Surfaces;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::equilibria::{SearchWindow, band_thickness, soaring_equilibria};
 use aosoar_plant::plant::{FlightEnd, Plant, hover_start};
+use aosoar_plant::rigid_body::tunnel_to_ned;
 use aosoar_plant::trim::{GlidePolar, glide, powered};
 use aosoar_plant::{Obstacle, WindSource};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -343,6 +344,53 @@ fn steeper_slope_raises_the_band() {
         "band height 0.3-0.8 m ahead of the edge: {z1:.3} m at 22.1 deg, {z2:.3} m at 25.2 deg"
     );
     assert!(z2 > z1);
+}
+
+#[test]
+fn the_pitot_reads_the_gust_at_a_point_and_the_airframe_flies_in_its_span_average() {
+    // A point probe sees the whole gust; the wing averages u and w over its span (the plant's
+    // `span_average_factor`), v acts on the fin at its point value.
+    let mut c = (*cfg()).clone();
+    c.aircraft.sensors.airspeed_noise_mps = 0.0;
+    let k = aosoar_wind::span_average_factor(
+        c.aircraft.geometry.span_m,
+        c.wind.turbulence.length_scale_m,
+    );
+    let c = Arc::new(c);
+    let t = powered(&c, 8.5, 0.0).unwrap();
+    let init = hover_start(
+        Vector3::new(-1.0, 0.0, 1.6),
+        t.pitch_rad,
+        t.elevator_rad,
+        t.throttle,
+    );
+    let mut p = Plant::new(c.clone(), &wind(), init, 8.5, 0.0, 5).unwrap();
+    let cmd = ActuatorCommand {
+        throttle: t.throttle,
+        surfaces: Surfaces {
+            elevator: t.elevator_rad,
+            ..Default::default()
+        },
+    };
+    let mut largest_u = 0.0f64;
+    for _ in 0..300 {
+        // The tick's air is sampled, in body axes, at the attitude it starts from.
+        let r_bt = p.state().rotation_tb().transpose();
+        assert_eq!(p.step(&cmd), None);
+        let (s, w) = (p.state(), p.wind_at_aircraft());
+        let (point_b, felt_b) = (r_bt * w.point_gust_t, r_bt * w.gust_t);
+        let expected = Vector3::new(k * point_b.x, point_b.y, k * point_b.z);
+        assert!((felt_b - expected).norm() < 1e-12, "{felt_b} vs {expected}");
+        let v_air_b = s
+            .attitude_nb
+            .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - w.mean_t - w.point_gust_t)));
+        assert!((p.readings().airspeed_mps - v_air_b.x).abs() < 1e-12);
+        largest_u = largest_u.max(point_b.x.abs());
+    }
+    assert!(
+        largest_u > 1e-3,
+        "the jet core's turbulence gives gusts ({largest_u} m/s)"
+    );
 }
 
 #[test]
