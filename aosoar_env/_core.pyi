@@ -72,6 +72,7 @@ def fly(
 def task_names() -> list[str]: ...
 def task_settings(
     task: str,
+    config: str | None = None,
 ) -> tuple[tuple[tuple[float, float], tuple[float, float]], tuple[float, float, float, float]]: ...
 
 class EnvCore:

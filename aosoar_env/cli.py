@@ -40,7 +40,8 @@ def fly(
     (``flight.csv`` or ``flight.parquet``, ``per`` decision or tick, every ``every``-th), its
     time series (``time_series.png``) and track map (``track_map.png``) and, with ``frame``, the
     rendered side view at the end (``frame.png``). ``env_kwargs`` go to ``gym.make`` (e.g.
-    ``horizon_s``, ``decision_period_s``, ``turbulence``).
+    ``horizon_s``, ``decision_period_s``, ``turbulence``, ``config``: a configuration folder,
+    which the plots draw too).
 
     Returns the summary: ``mean_throttle_pct`` and ``mean_cost`` (over the decisions),
     ``first_soared_s`` (end time of the first decision that soared, s, or None), ``termination``
@@ -83,8 +84,13 @@ def fly(
         paths = {}
         name = os.path.join(out, f"flight.{fmt}")
         paths["log"] = env.to_csv(name) if fmt == "csv" else env.to_parquet(name)
-        paths["time_series"] = time_series(env.columns, os.path.join(out, "time_series.png"))
-        paths["track_map"] = track_map(env.columns, os.path.join(out, "track_map.png"))
+        config = env_kwargs.get("config")
+        paths["time_series"] = time_series(
+            env.columns, os.path.join(out, "time_series.png"), config=config
+        )
+        paths["track_map"] = track_map(
+            env.columns, os.path.join(out, "track_map.png"), config=config
+        )
         if frame:
             import matplotlib.image
 
@@ -169,11 +175,13 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--no-turbulence", action="store_true", help="fly in the mean wind")
     f.add_argument("--frame", action="store_true", help="also save the last frame (frame.png)")
     f.add_argument("--quiet", action="store_true", help="no progress bar")
+    f.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
 
     m = sub.add_parser("map", help="write the excess-updraft map of a tunnel condition")
     m.add_argument("--wind-speed", type=_positive(float), default=8.5, help="jet speed, m/s")
     m.add_argument("--slope-deg", type=float, default=23.2, help="ramp slope, deg")
     m.add_argument("--out", default="out", help="output folder or .png path (default: out)")
+    m.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
 
     b = sub.add_parser(
         "bench",
@@ -214,13 +222,19 @@ def main(argv: list[str] | None = None) -> int:
             path = os.path.join(path, "excess_updraft_map.png")
         os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
         try:
-            print(excess_updraft_map(path, wind_speed=args.wind_speed, slope_deg=args.slope_deg))
+            print(
+                excess_updraft_map(
+                    path, wind_speed=args.wind_speed, slope_deg=args.slope_deg, config=args.config
+                )
+            )
         except ValueError as e:
             print(f"aosoar map: {e}", file=sys.stderr)
             return 2
         return 0
 
     env_kwargs = {"turbulence": not args.no_turbulence}
+    if args.config is not None:
+        env_kwargs["config"] = args.config
     if args.horizon_s is not None:
         env_kwargs["horizon_s"] = args.horizon_s
     if args.decision_period_s is not None:

@@ -56,10 +56,13 @@ OBSERVATION_NAMES = (
 RENDER_MODES = ("human", "rgb_array")
 
 
-def task_cost_gains(task: str | os.PathLike = "default") -> tuple[float, float, float, float]:
+def task_cost_gains(
+    task: str | os.PathLike = "default", config: str | os.PathLike | None = None
+) -> tuple[float, float, float, float]:
     """A task's cost gains ``(k1 per %, k2 s/m, k3 s/m, k4 s/rad)`` (its ``[cost]`` table), the
-    weights of the reward's cost, for code that needs them without an env."""
-    return _core.task_settings(os.fspath(task))[1]
+    weights of the reward's cost, for code that needs them without an env (a bare task name is
+    looked up in ``config``'s ``tasks/`` first, as the envs do)."""
+    return _core.task_settings(os.fspath(task), None if config is None else os.fspath(config))[1]
 
 
 def check_modes(action_mode: str, render_mode: str | None) -> None:
@@ -112,7 +115,7 @@ class AOSoarEnv(gym.Env):
         self._reset_done = False
         self._ended = False
         self._seeded = False
-        self._config = config
+        self._config = None if config is None else os.fspath(config)
         self._view = None
         self._track = None
         self._termination = None
@@ -131,6 +134,11 @@ class AOSoarEnv(gym.Env):
     @property
     def task_name(self) -> str:
         return self._core.task_name
+
+    @property
+    def config(self) -> str | None:
+        """The configuration folder the env was made with (None: the built-in ``configs/``)."""
+        return self._config
 
     @property
     def decision_period_s(self) -> float:

@@ -33,7 +33,7 @@ from .vector import NativeBatch, info_columns, info_dict
 # The settings every env of the batch shares, what ``get_attr`` answers.
 _SHARED = (
     "render_mode", "task_name", "max_step_m", "decision_period_s", "action_mode", "cost_gains",
-    "soared_throttle_pct", "metadata", "observation_space", "action_space",
+    "soared_throttle_pct", "metadata", "observation_space", "action_space", "config",
 )  # fmt: skip
 
 
@@ -64,6 +64,7 @@ class AOSoarSB3VecEnv(VecEnv):
         self.action_mode = self._batch.action_mode
         self.cost_gains = self._batch.cost_gains
         self.soared_throttle_pct = self._batch.soared_throttle_pct
+        self.config = self._batch.config
         super().__init__(
             self._batch.num_envs, self._batch.observation_space, self._batch.action_space
         )
@@ -130,7 +131,7 @@ class AOSoarSB3VecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices=None) -> list:
         """The envs share their settings: ``render_mode``, ``task_name``, ``max_step_m``,
         ``decision_period_s``, ``action_mode``, ``cost_gains``, ``soared_throttle_pct``,
-        ``metadata``, the spaces."""
+        ``metadata``, the spaces, ``config``."""
         if attr_name not in _SHARED:
             raise AttributeError(
                 f"AOSoarSB3VecEnv envs have no attribute {attr_name!r}; they share "

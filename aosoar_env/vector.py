@@ -77,6 +77,7 @@ class NativeBatch:
             os.fspath(task), decision_period_s=decision_period_s, horizon_s=horizon_s, config=config
         )
         self.num_envs = num_envs
+        self.config = config
         self.task_name = single.task_name
         self.max_step_m = single.max_step_m
         self.decision_period_s = single.decision_period_s
@@ -182,6 +183,11 @@ class AOSoarVectorEnv(VectorEnv):
     def cost_gains(self) -> tuple[float, float, float, float]:
         """The task's cost gains ``(k1 per %, k2 s/m, k3 s/m, k4 s/rad)``: reward = -cost."""
         return self._batch.cost_gains
+
+    @property
+    def config(self) -> str | None:
+        """The configuration folder the envs were made with (None: the built-in ``configs/``)."""
+        return self._batch.config
 
     @property
     def soared_throttle_pct(self) -> float:

@@ -20,6 +20,7 @@ step (``max_step_m``, 0.3 m).
 
 from __future__ import annotations
 
+import math
 import os
 import tomllib
 from dataclasses import dataclass
@@ -48,14 +49,54 @@ class AOSearchConfig:
 
     @classmethod
     def load(cls, path: str | os.PathLike = CONFIG) -> AOSearchConfig:
+        """Read and check ``path``; a bad file raises ``ValueError`` naming the file, the key and
+        what it must be."""
+        path = os.fspath(path)
         with open(path, "rb") as f:
             t = tomllib.load(f)
-        c = cls(float(t["threshold"]), tuple(t["cost_over_threshold"]), tuple(t["step_m"]))
-        if not (c.threshold > 0 and len(c.cost_over_threshold) == len(c.step_m) > 0):
-            raise ValueError(f"{path}: threshold must be > 0 and the step table non-empty")
-        if list(c.cost_over_threshold) != sorted(c.cost_over_threshold, reverse=True):
-            raise ValueError(f"{path}: cost_over_threshold must be decreasing")
-        return c
+        keys = ("threshold", "cost_over_threshold", "step_m")
+        unknown = sorted(set(t) - set(keys))
+        missing = [k for k in keys if k not in t]
+        if unknown or missing:
+            raise ValueError(
+                f"{path}: the keys are {', '.join(keys)}"
+                + (f"; unknown: {', '.join(unknown)}" if unknown else "")
+                + (f"; missing: {', '.join(missing)}" if missing else "")
+            )
+
+        def number(key, x, ok, what):
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not ok(x):
+                raise ValueError(f"{path}: {key}: {x!r} must be {what}")
+            return float(x)
+
+        def numbers(key, ok, what):
+            v = t[key]
+            if not isinstance(v, list) or not v:
+                raise ValueError(f"{path}: {key}: {v!r} must be a non-empty list")
+            return tuple(number(key, x, ok, what) for x in v)
+
+        threshold = number(
+            "threshold", t["threshold"], lambda x: 0 < x < math.inf, "a finite cost > 0"
+        )
+        factors = numbers("cost_over_threshold", lambda x: 0 <= x < math.inf, "finite and >= 0")
+        steps = numbers("step_m", lambda x: 0 < x < math.inf, "a finite step > 0 m")
+        if len(factors) != len(steps):
+            raise ValueError(
+                f"{path}: cost_over_threshold and step_m must be as long as each other "
+                f"({len(factors)} and {len(steps)})"
+            )
+        if list(factors) != sorted(factors, reverse=True):
+            raise ValueError(f"{path}: cost_over_threshold: {list(factors)} must be decreasing")
+        return cls(threshold, factors, steps)
+
+    @classmethod
+    def for_folder(cls, config_dir: str | os.PathLike | None) -> AOSearchConfig:
+        """``<config_dir>/aosearch.toml`` if the folder has one, else ``configs/aosearch.toml``."""
+        if config_dir is not None:
+            path = os.path.join(os.fspath(config_dir), "aosearch.toml")
+            if os.path.isfile(path):
+                return cls.load(path)
+        return cls.load()
 
     def step_size(self, cost: float) -> float:
         for factor, step in zip(self.cost_over_threshold, self.step_m, strict=True):

@@ -89,48 +89,64 @@ def parse_seeds(text: str) -> list[int]:
 
 
 @functools.lru_cache(maxsize=256)
-def _equilibria(jet_speed: float, slope_deg: float, region_from_edge) -> np.ndarray:
+def _equilibria(
+    jet_speed: float, slope_deg: float, region_from_edge, config: str | None = None
+) -> np.ndarray:
     from aosoar_env import physics
 
-    eq = physics.soaring_equilibria(wind_speed=jet_speed, slope_deg=slope_deg)
+    eq = physics.soaring_equilibria(wind_speed=jet_speed, slope_deg=slope_deg, config=config)
     keep = eq.stable.astype(bool)
     if region_from_edge is not None:
         (x0, x1), (z0, z1) = region_from_edge
-        x_top, z_top = physics.ramp_top_edge(slope_deg)
+        x_top, z_top = physics.ramp_top_edge(slope_deg, config=config)
         dx, dz = eq.x - x_top, eq.z - z_top
         keep &= (dx >= x0) & (dx <= x1) & (dz >= z0) & (dz <= z1)
     return np.column_stack([eq.x[keep], eq.z[keep]])
 
 
 @functools.lru_cache(maxsize=16)
-def task_region(task: str):
+def task_region(task: str, config: str | None = None):
     """A task's search region relative to the ramp's top edge, ((x0, x1), (z0, z1)) in m."""
     from aosoar_env import _core
 
-    return _core.task_settings(task)[0]
+    return _core.task_settings(task, config)[0]
 
 
 def equilibrium_distance(
-    x: float, z: float, jet_speed: float, slope_deg: float, region_from_edge=None
+    x: float,
+    z: float,
+    jet_speed: float,
+    slope_deg: float,
+    region_from_edge=None,
+    config: str | None = None,
 ) -> float:
     """Distance (m) from (x, z) to the nearest stable zero-throttle equilibrium (inside
     ``region_from_edge``, if given), the conditions rounded to 0.05 m/s and 0.05 deg (the band
     moves by about a centimetre in between)."""
-    points = _equilibria(round(jet_speed * 20) / 20, round(slope_deg * 20) / 20, region_from_edge)
+    points = _equilibria(
+        round(jet_speed * 20) / 20, round(slope_deg * 20) / 20, region_from_edge, config
+    )
     if len(points) == 0:
         return float("nan")
     return float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - z)))
 
 
-def fly_episode(policy: str, task: str, seed: int, policy_cache: dict | None = None) -> dict:
-    """Fly one episode; returns the per-decision log (numpy columns) and its termination."""
+def fly_episode(
+    policy: str,
+    task: str,
+    seed: int,
+    policy_cache: dict | None = None,
+    config: str | None = None,
+) -> dict:
+    """Fly one episode (in the configuration folder ``config``, default the built-in one);
+    returns the per-decision log (numpy columns) and its termination."""
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401
     from aosoar_env.flightlog import FlightLog
     from baselines.policies import make_policy
 
-    env = FlightLog(gym.make("AOSoar-v0", task=task).unwrapped, per="decision")
+    env = FlightLog(gym.make("AOSoar-v0", task=task, config=config).unwrapped, per="decision")
     obs, info = env.reset(seed=seed)
     if policy in ("ppo", "sac") and policy_cache is not None:
         agent = policy_cache.setdefault(policy, make_policy(policy, env, seed=seed))
@@ -148,11 +164,12 @@ def fly_episode(policy: str, task: str, seed: int, policy_cache: dict | None = N
 
 
 @functools.cache
-def _aosearch() -> tuple[float, float]:
-    """AOSearch's threshold and its smallest step (m)."""
+def _aosearch(config: str | None = None) -> tuple[float, float]:
+    """AOSearch's threshold and its smallest step (m), from ``config``'s ``aosearch.toml`` if
+    it has one."""
     from baselines.aosearch import AOSearchConfig
 
-    c = AOSearchConfig.load()
+    c = AOSearchConfig.for_folder(config)
     return c.threshold, min(c.step_m)
 
 
@@ -193,20 +210,23 @@ def new_spots(log: dict, stretches: list[tuple[int, int]], min_move_m: float) ->
     return count
 
 
-def episode_metrics(log: dict, termination: str | None, task: str | None = None) -> dict:
+def episode_metrics(
+    log: dict, termination: str | None, task: str | None = None, config: str | None = None
+) -> dict:
     """The benchmark's per-episode metrics from a per-decision log (see the module's doc);
-    ``task`` bounds the equilibria to its search region."""
+    ``task`` bounds the equilibria to its search region; ``config`` is the configuration folder
+    the episode was flown in (its equilibria, its AOSearch threshold)."""
     t = log["time"]
     dt = np.diff(np.concatenate([[0.0], t]))
     throttle = log["throttle_pct"]
     soaring = np.asarray(log["soared"], bool) if "soared" in log else throttle < SOARED_PCT
-    threshold, min_step_m = _aosearch()
+    threshold, min_step_m = _aosearch(config)
     stretches = soaring_stretches(t, soaring)
     start_soar = stretches[0][0] if stretches else None
-    region = task_region(task) if task is not None else None
+    region = task_region(task, config) if task is not None else None
     dist = np.array(
         [
-            equilibrium_distance(x, z, v, s, region)
+            equilibrium_distance(x, z, v, s, region, config)
             for x, z, v, s in zip(
                 log["x"], log["z"], log["jet_speed"], log["slope_deg"], strict=True
             )
@@ -247,11 +267,11 @@ def episode_metrics(log: dict, termination: str | None, task: str | None = None)
 _WORKER_CACHE: dict = {}
 
 
-def _run(job: tuple[str, str, int]) -> dict:
-    policy, task, seed = job
-    ep = fly_episode(policy, task, seed, _WORKER_CACHE)
+def _run(job: tuple[str, str, int, str | None]) -> dict:
+    policy, task, seed, config = job
+    ep = fly_episode(policy, task, seed, _WORKER_CACHE, config)
     row = {"policy": policy, "task": task, "seed": seed}
-    row.update(episode_metrics(ep["log"], ep["termination"], task))
+    row.update(episode_metrics(ep["log"], ep["termination"], task, config))
     return {"row": row, "log": ep["log"]}
 
 
@@ -319,13 +339,14 @@ def summarize(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_figures(log: dict, out: str, stem: str) -> list[str]:
-    """The paper-style figures of one episode (time series; track over the excess-updraft map)."""
+def write_figures(log: dict, out: str, stem: str, config: str | None = None) -> list[str]:
+    """The paper-style figures of one episode (time series; track over the excess-updraft map)
+    in the tunnel of ``config``."""
     from aosoar_env import plots
 
     return [
-        plots.time_series(log, os.path.join(out, f"{stem}_time_series.png")),
-        plots.track_map(log, os.path.join(out, f"{stem}_track.png")),
+        plots.time_series(log, os.path.join(out, f"{stem}_time_series.png"), config=config),
+        plots.track_map(log, os.path.join(out, f"{stem}_track.png"), config=config),
     ]
 
 
@@ -444,13 +465,18 @@ def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
     return path
 
 
-def check_jobs(policies, tasks) -> None:
-    """An unknown policy or task raises ``ValueError`` before any episode is flown."""
+def check_jobs(policies, tasks, config: str | None = None) -> None:
+    """An unknown policy or task, or a bad configuration folder, raises ``ValueError`` before
+    any episode is flown."""
     for p in policies:
         if p not in POLICIES and not p.endswith(".zip"):
             raise ValueError(f"policy: {p!r} is not one of {', '.join(POLICIES)} or a .zip")
+    if config is not None:
+        from aosoar_env import physics
+
+        physics.check_config(config)
     for t in tasks:
-        task_region(t)  # loads the task: an unknown name lists the known ones
+        task_region(t, config)  # loads the task: an unknown name lists the known ones
 
 
 def run(
@@ -461,15 +487,18 @@ def run(
     jobs: int = 2,
     figure_seed: int | None = None,
     progress: bool = True,
+    config: str | os.PathLike | None = None,
 ) -> list[dict]:
-    """Run every (policy, task, seed); write results.csv, summary.md and figures into ``out``."""
+    """Run every (policy, task, seed) in the configuration folder ``config`` (default the
+    built-in ``configs/``); write results.csv, summary.md and figures into ``out``."""
     from tqdm import tqdm
 
-    check_jobs(policies, tasks)
+    config = None if config is None else os.fspath(config)
+    check_jobs(policies, tasks, config)
     seeds = list(seeds)
     figure_seed = seeds[0] if figure_seed is None else figure_seed
     os.makedirs(out, exist_ok=True)
-    jobs_list = [(p, t, s) for t in tasks for p in policies for s in seeds]
+    jobs_list = [(p, t, s, config) for t in tasks for p in policies for s in seeds]
     rows, logs = [], {}
     t0 = time.perf_counter()
     bar = tqdm(total=len(jobs_list), desc="episodes", unit="ep", disable=not progress)
@@ -500,7 +529,7 @@ def run(
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write(summarize(rows))
     for (policy, task), log in sorted(logs.items()):
-        write_figures(log, out, f"{policy}_{task_label(task)}_seed{figure_seed}")
+        write_figures(log, out, f"{policy}_{task_label(task)}_seed{figure_seed}", config)
     if progress:
         print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s -> {out}")
     return rows
@@ -521,15 +550,25 @@ def main(argv: list[str] | None = None, prog: str = "python -m baselines.benchma
     parser.add_argument("--jobs", type=int, default=2, help="episodes in parallel (processes)")
     parser.add_argument("--figure-seed", type=int, default=None, help="default: the first seed")
     parser.add_argument("--doc", default=None, help="also write this markdown report")
+    parser.add_argument(
+        "--config", default=None, help="configuration folder (a copy of configs/; default: it)"
+    )
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     try:
         seeds = parse_seeds(args.seeds)
-        check_jobs(args.policy, args.task)
+        check_jobs(args.policy, args.task, args.config)
     except ValueError as e:
         parser.error(str(e))
     rows = run(
-        args.policy, args.task, seeds, args.out, args.jobs, args.figure_seed, not args.no_progress
+        args.policy,
+        args.task,
+        seeds,
+        args.out,
+        args.jobs,
+        args.figure_seed,
+        not args.no_progress,
+        config=args.config,
     )
     print(summarize(rows))
     for what, measured, met in checks(rows):

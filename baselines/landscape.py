@@ -19,16 +19,19 @@ import os
 import numpy as np
 
 
-def landscape(wind_speed, slope_deg, dx, dz, seconds=40.0, seed=0, progress=True):
-    """Mean throttle (%) and cost over the second half of a hold at each (dx, dz) from the edge;
-    NaN where the flight ended (crash, left the jet) or the setpoint was refused."""
+def landscape(
+    wind_speed, slope_deg, dx, dz, seconds=40.0, seed=0, progress=True, config=None, task="default"
+):
+    """Mean throttle (%) and cost (``task``'s gains) over the second half of a hold at each
+    (dx, dz) from the edge, in the configuration folder ``config``; NaN where the flight ended
+    (crash, left the jet) or the setpoint was refused."""
     from tqdm import tqdm
 
     from aosoar_env import physics
     from aosoar_env.env import task_cost_gains
 
-    gains = task_cost_gains()
-    x_top, z_top = physics.ramp_top_edge(slope_deg)
+    gains = task_cost_gains(task, config)
+    x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     throttle = np.full((len(dz), len(dx)), np.nan)
     cost = np.full_like(throttle, np.nan)
     ends = np.full(throttle.shape, "", dtype=object)
@@ -44,6 +47,7 @@ def landscape(wind_speed, slope_deg, dx, dz, seconds=40.0, seed=0, progress=True
                     slope_deg=slope_deg,
                     seed=seed,
                     every=10,
+                    config=config,
                 )
             except ValueError as e:
                 ends[i, j] = f"refused: {e}"
@@ -91,10 +95,20 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--seconds", type=float, default=40.0)
     p.add_argument("--out", default="out/landscape")
+    p.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
+    p.add_argument("--task", default="default", help="whose cost gains weigh the cost")
     args = p.parse_args(argv)
     dx = np.arange(args.dx[0], args.dx[1] + 1e-9, args.dx[2])
     dz = np.arange(args.dz[0], args.dz[1] + 1e-9, args.dz[2])
-    throttle, cost, ends = landscape(args.wind_speed, args.slope_deg, dx, dz, args.seconds)
+    throttle, cost, ends = landscape(
+        args.wind_speed,
+        args.slope_deg,
+        dx,
+        dz,
+        args.seconds,
+        config=args.config,
+        task=args.task,
+    )
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "landscape.csv"), "w", newline="") as f:
         w = csv.writer(f)
@@ -119,12 +133,13 @@ def main(argv: list[str] | None = None) -> int:
         args.wind_speed,
         args.slope_deg,
         os.path.join(args.out, "landscape.png"),
+        args.config,
     )
     print(f"wrote {png}")
     return 0
 
 
-def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path):
+def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path, config=None):
     from matplotlib.figure import Figure
 
     from aosoar_env import physics
@@ -135,7 +150,8 @@ def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path):
     ax = fig.subplots()
     mesh = ax.pcolormesh(dx, dz, throttle, cmap="viridis", vmin=0, vmax=25, shading="nearest")
     fig.colorbar(mesh, ax=ax, label="mean throttle holding the setpoint (%)")
-    ax.contour(dx, dz, cost, levels=[AOSearchConfig.load().threshold], colors="w", linewidths=1.5)
+    threshold = AOSearchConfig.for_folder(config).threshold
+    ax.contour(dx, dz, cost, levels=[threshold], colors="w", linewidths=1.5)
     ended = np.array([[bool(e) and not e.startswith("refused") for e in row] for row in ends])
     jj, ii = np.meshgrid(range(len(dx)), range(len(dz)))
     ax.plot(
@@ -145,8 +161,8 @@ def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path):
         ms=5,
         label="flight ended (crash / left the jet)",
     )
-    eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg)
-    x_top, z_top = physics.ramp_top_edge(slope_deg)
+    eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg, config=config)
+    x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     s = eq.stable.astype(bool)
     ax.plot(eq.x[s] - x_top, eq.z[s] - z_top, "k.", ms=2, label="zero-throttle equilibria")
     ax.set_xlim(dx[0] - 0.05, dx[-1] + 0.05)
@@ -156,7 +172,7 @@ def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path):
     ax.set_ylabel("setpoint above the top edge (m)")
     ax.set_title(
         f"Held throttle, jet {wind_speed} m/s, slope {slope_deg} deg;"
-        " white: AOSearch's threshold (C = 43)",
+        f" white: AOSearch's threshold (C = {threshold:g})",
         fontsize=10,
     )
     ax.legend(loc="lower left", fontsize=8)

@@ -22,7 +22,7 @@ import re
 
 import numpy as np
 
-from .aosearch import AOSearch
+from .aosearch import AOSearch, AOSearchConfig
 
 TRAINED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
 NAMES = ("hold", "random", "aosearch", "ppo", "sac")
@@ -184,6 +184,7 @@ def make_policy(spec: str, env=None, *, seed: int = 0):
             seed,
             max_step_m=float(_env_setting(env, "max_step_m")),
             gains=_env_setting(env, "cost_gains"),
+            config=AOSearchConfig.for_folder(_env_setting(env, "config")),
         )
     if spec in ("ppo", "sac"):
         return _check_model_fits(

@@ -28,9 +28,10 @@ def levels(log: dict) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
 
 
-def settled(log: dict, window_s: float) -> list[dict]:
+def settled(log: dict, window_s: float, config: str | None = None) -> list[dict]:
     """One row per level that lasts at least ``window_s`` (a ramp's every decision is a level of
-    its own: left out): its conditions and the means over its last ``window_s`` seconds."""
+    its own: left out): its conditions and the means over its last ``window_s`` seconds (the
+    top edge of ``config``'s tunnel)."""
     from aosoar_env.physics import ramp_top_edge
 
     rows = []
@@ -44,7 +45,7 @@ def settled(log: dict, window_s: float) -> list[dict]:
             return float(np.mean(np.asarray(log[key])[last]))
 
         slope = float(log["slope_deg"][a])
-        x_edge, z_edge = ramp_top_edge(slope)
+        x_edge, z_edge = ramp_top_edge(slope, config)
         x, z = mean("x"), mean("z")
         rows.append(
             {
@@ -67,15 +68,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--task", default="slope_sweep", help="task name or .toml")
     p.add_argument("--seeds", default="1000-1009", help="e.g. 1000-1009 or 1,2,3")
     p.add_argument("--window-s", type=float, default=60.0, help="settled: the level's last s")
+    p.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
     args = p.parse_args(argv)
 
     per_seed = []
     for seed in parse_seeds(args.seeds):
-        run = fly_episode(args.policy, args.task, seed)
+        run = fly_episode(args.policy, args.task, seed, config=args.config)
         if run["crashed"]:
             print(f"seed {seed}: {run['termination']} (left out)")
             continue
-        per_seed.append(settled(run["log"], args.window_s))
+        per_seed.append(settled(run["log"], args.window_s, args.config))
     if not per_seed:
         print("no flight without a crash")
         return 1

@@ -7,7 +7,9 @@ Writes into ``--out`` (default ``baselines/trained``): ``<algo>_<task>.zip`` (th
 ``<algo>_<task>_vecnormalize.pkl`` (observation statistics, when the config normalises),
 ``<algo>_<task>.json`` (the command, seed, decisions and wall time that produced it), checkpoints
 under ``checkpoints/`` and TensorBoard logs under ``tensorboard/`` (``tensorboard --logdir``).
-A progress bar shows the decisions done.
+A progress bar shows the decisions done. ``<task>`` is a task path's file stem. An
+``env_config`` key in the TOML names the env's configuration folder (a copy of ``configs/`` with
+an aircraft, tunnel or wind of your own; relative to the TOML); unknown keys are an error.
 """
 
 from __future__ import annotations
@@ -31,6 +33,16 @@ def load_config(algo: str, path: str | None = None) -> dict:
     for key in ("task", "num_envs", "total_timesteps", "hyperparameters"):
         if key not in cfg:
             raise ValueError(f"{path}: missing key {key!r}")
+    known = {"task", "num_envs", "total_timesteps", "hyperparameters", "normalize_obs",
+             "normalize_reward", "env_config"}  # fmt: skip
+    unknown = sorted(set(cfg) - known)
+    if unknown:
+        raise ValueError(
+            f"{path}: unknown key(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+        )
+    if "env_config" in cfg:
+        # The env's configuration folder (aircraft, tunnel, wind, ...), relative to this file.
+        cfg["env_config"] = os.path.join(os.path.dirname(os.path.abspath(path)), cfg["env_config"])
     if int(cfg["num_envs"]) < 1 or int(cfg["total_timesteps"]) < 1:
         raise ValueError(f"{path}: num_envs and total_timesteps must be >= 1")
     return cfg
@@ -62,7 +74,7 @@ def train(
     # The Rust batch uses both cores while the learner waits; one torch thread avoids contention.
     torch.set_num_threads(1)
     os.makedirs(out, exist_ok=True)
-    venv = VecMonitor(AOSoarSB3VecEnv(int(cfg["num_envs"]), task))
+    venv = VecMonitor(AOSoarSB3VecEnv(int(cfg["num_envs"]), task, config=cfg.get("env_config")))
     norm_obs, norm_reward = cfg.get("normalize_obs", False), cfg.get("normalize_reward", False)
     if norm_obs or norm_reward:
         venv = VecNormalize(
@@ -80,7 +92,9 @@ def train(
         policy_kwargs={"net_arch": list(net_arch)},
         **hp,
     )
-    name = f"{algo}_{task}"
+    from .benchmark import task_label
+
+    name = f"{algo}_{task_label(task)}"
     checkpoints = CheckpointCallback(
         save_freq=max(1, 50_000 // int(cfg["num_envs"])),
         save_path=os.path.join(out, "checkpoints"),

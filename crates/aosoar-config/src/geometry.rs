@@ -56,6 +56,33 @@ impl TunnelGeometry {
             self.lip_height_m + self.nozzle_height_m,
             100.0,
         )?;
+        // The jet must flow over the ramp at every slope a flight may set (0-45 deg): its top
+        // edge stays below the nozzle's upper lip, and inside the hall.
+        let (_, z_top) = self.ramp_top_edge(crate::SLOPE_RANGE_DEG.1);
+        if z_top >= self.nozzle_height_m {
+            return Err(ConfigError::new(
+                "ramp_length_m",
+                format!(
+                    "{} m puts the top edge {z_top:.2} m high at {} deg, at or above the nozzle's \
+                     upper lip (nozzle_height_m = {} m): at most {:.2} m",
+                    self.ramp_length_m,
+                    crate::SLOPE_RANGE_DEG.1,
+                    self.nozzle_height_m,
+                    self.nozzle_height_m / crate::SLOPE_RANGE_DEG.1.to_radians().sin()
+                ),
+            ));
+        }
+        let (x_top, _) = self.ramp_top_edge(0.0);
+        if x_top <= -self.hall_length_m {
+            return Err(ConfigError::new(
+                "ramp_length_m",
+                format!(
+                    "the ramp ({} m from the hinge at x = {} m) reaches past the hall's end \
+                     (hall_length_m = {} m)",
+                    self.ramp_length_m, self.ramp_hinge_x_m, self.hall_length_m
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -126,5 +153,25 @@ mod tests {
         g.ramp_length_m = -1.0;
         let e = g.validate().unwrap_err();
         assert_eq!(e.key, "ramp_length_m");
+    }
+
+    #[test]
+    fn validate_keeps_the_top_edge_under_the_upper_lip_at_every_slope() {
+        // 2.85 m of nozzle: at 45 deg the plate may be at most 2.85 / sin 45 = 4.03 m long.
+        let mut g = ojf();
+        g.ramp_length_m = 4.0;
+        assert!(g.validate().is_ok());
+        g.ramp_length_m = 4.1;
+        let e = g.validate().unwrap_err();
+        assert_eq!(e.key, "ramp_length_m");
+        assert!(e.message.contains("at most 4.03 m"), "{}", e.message);
+        g.ramp_length_m = 2.44;
+        g.hall_length_m = 2.0;
+        assert!(
+            g.validate()
+                .unwrap_err()
+                .message
+                .contains("past the hall's end")
+        );
     }
 }

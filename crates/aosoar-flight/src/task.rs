@@ -173,6 +173,20 @@ impl Condition {
 }
 
 impl Task {
+    /// [`Task::load`] for a configuration folder: a bare name is first looked up as
+    /// `<config_dir>/tasks/<name>.toml` (a copied and edited `configs/` flies its own tasks), then
+    /// among the built-ins.
+    pub fn load_in(name_or_path: &str, config_dir: Option<&Path>) -> Result<Self, ConfigError> {
+        let bare = !name_or_path.contains(['/', '\\', '.']);
+        if let Some(dir) = config_dir.filter(|_| bare) {
+            let path = dir.join("tasks").join(format!("{name_or_path}.toml"));
+            if path.is_file() {
+                return Self::load(&path.display().to_string());
+            }
+        }
+        Self::load(name_or_path)
+    }
+
     /// A built-in task by name, or a TOML file by path. An unknown name lists the known ones.
     pub fn load(name_or_path: &str) -> Result<Self, ConfigError> {
         if let Some((_, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
@@ -348,6 +362,26 @@ mod tests {
                 .value(0.0),
             23.5
         );
+    }
+
+    #[test]
+    fn a_config_folders_own_tasks_come_before_the_built_in_ones() {
+        let dir = std::env::temp_dir().join(format!("aosoar-task-test-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("tasks")).unwrap();
+        let edited = BUILT_IN[0]
+            .1
+            .replace("horizon_s = 600.0", "horizon_s = 30.0");
+        assert_ne!(edited, BUILT_IN[0].1, "the edit applies");
+        std::fs::write(dir.join("tasks").join("default.toml"), edited).unwrap();
+        assert_eq!(
+            Task::load_in("default", Some(&dir)).unwrap().horizon_s,
+            30.0
+        );
+        // Names the folder does not have, and no folder, are the built-ins.
+        assert_eq!(Task::load_in("default", None).unwrap().horizon_s, 600.0);
+        let w = Task::load_in("wind_sweep", Some(&dir)).unwrap();
+        assert_eq!(w.horizon_s, Task::load("wind_sweep").unwrap().horizon_s);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

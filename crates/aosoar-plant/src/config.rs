@@ -243,6 +243,21 @@ impl PlantConfig {
         let wind: WindParams = from_toml_str(&text, &origin)?;
         wind.validate().map_err(|e| e.in_file(&origin))?;
 
+        // The wind is solved over the field's x range: the ramp lying flat must end inside it.
+        let (x_top, _) = tunnel.geometry.ramp_top_edge(0.0);
+        if x_top <= wind.field.x_min_m {
+            return Err(ConfigError::new(
+                "x_min_m",
+                format!(
+                    "{} m is not downstream of the ramp's top edge lying flat (x = {x_top:.2} m, \
+                     tunnel.toml geometry.ramp_length_m)",
+                    wind.field.x_min_m
+                ),
+            )
+            .in_table("field")
+            .in_file(&origin));
+        }
+
         let (text, origin) = read(&paths.simulation, DEFAULT_SIMULATION, "simulation.toml")?;
         let sim: SimulationFile = from_toml_str(&text, &origin)?;
         sim.simulation

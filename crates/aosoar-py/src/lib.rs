@@ -26,6 +26,8 @@ struct Context {
     builtin: WindSource,
     polar: GlidePolar,
     gridded: Mutex<HashMap<(PathBuf, u64), WindSource>>,
+    /// The configuration folder, if any: its `tasks/` come before the built-in tasks.
+    config_dir: Option<PathBuf>,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -91,6 +93,7 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
         builtin,
         polar,
         gridded: Mutex::new(HashMap::new()),
+        config_dir: config_dir.clone(),
     });
     cache
         .lock()
@@ -551,7 +554,8 @@ fn load_task(
     decision_period_s: Option<f64>,
     horizon_s: Option<f64>,
 ) -> PyResult<aosoar_flight::Task> {
-    let mut task = aosoar_flight::Task::load(task).map_err(value_error)?;
+    let mut task =
+        aosoar_flight::Task::load_in(task, ctx.config_dir.as_deref()).map_err(value_error)?;
     if let Some(d) = decision_period_s {
         task.decision_period_s = d;
     }
@@ -967,8 +971,12 @@ fn check_sizes(sizes: &[(&str, usize, usize)]) -> PyResult<()> {
 /// s/m, k4 s/rad).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-fn task_settings(task: &str) -> PyResult<(((f64, f64), (f64, f64)), (f64, f64, f64, f64))> {
-    let t = aosoar_flight::Task::load(task).map_err(value_error)?;
+#[pyo3(signature = (task, config=None))]
+fn task_settings(
+    task: &str,
+    config: Option<PathBuf>,
+) -> PyResult<(((f64, f64), (f64, f64)), (f64, f64, f64, f64))> {
+    let t = aosoar_flight::Task::load_in(task, config.as_deref()).map_err(value_error)?;
     Ok((region_from_edge(&t), cost_gains(&t)))
 }
 
