@@ -102,8 +102,8 @@ pub fn effectiveness(p: &OuterParams, i: &OuterInputs) -> Matrix3<f64> {
     let (s_f, c_f) = flow_angle_estimate(p, i, f).sin_cos();
     let (s_phi, c_phi) = i.roll_filtered.sin_cos();
     let t = i.body_x_t;
-    // x against pitch: the measured specific force tilted by the body, as in the reference
-    // implementation's hybrid guidance (Smeur et al. 2020), scaled by `pitch_x_gain`.
+    // x against pitch: the measured specific force tilted by the body, scaled by `pitch_x_gain`;
+    // this project's own entry, not the reference code's (docs/control.md gives both).
     let x_per_pitch = p.pitch_x_gain * f;
     Matrix3::new(
         0.0,        -x_per_pitch * c_phi,                t.x,

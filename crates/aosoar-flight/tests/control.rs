@@ -38,7 +38,7 @@ fn setup(jet: Schedule, slope: Schedule, turbulence: bool) -> Setup {
 
 /// The standby position of the paper (Sec. IV-A: "requires approximately 20 % of the throttle"):
 /// 1.2 m ahead of and 1.4 m above the top edge at 8.5 m/s and 23.2 deg, where the trim needs
-/// 19.5 % (docs/control.md).
+/// 18.5 % (docs/control.md; the tasks' 20 % standby is 1.47 m above the edge there).
 fn standby(slope: f64) -> [f64; 3] {
     let (x, z) = plant().tunnel.ramp_top_edge(slope);
     [x + 1.2, 0.0, z + 1.4]
