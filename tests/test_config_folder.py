@@ -136,3 +136,16 @@ def test_a_ramp_that_would_block_the_jet_is_refused_when_loaded(tmp_path):
     # The record of a trained model names its env folder, if any (none for the kept ones).
     with open(REPO / "baselines" / "trained" / "ppo_default.json") as f:
         assert "env_config" not in json.load(f)["config"]
+
+
+def test_a_task_whose_episodes_could_start_beyond_the_standby_is_refused_when_made(tmp_path):
+    task = tmp_path / "steep.toml"
+    text = (CONFIGS / "tasks" / "default.toml").read_text()
+    old = "slope_deg = { uniform = [21.0, 26.0] }"
+    assert old in text
+    task.write_text(text.replace(old, "slope_deg = { uniform = [21.0, 30.0] }"))
+    # Before, the resets that drew a slope near 30 deg failed (a training run died at random).
+    with pytest.raises(ValueError, match=r"no standby position .*slope 30.00 deg.*slope_deg"):
+        gym.make("AOSoar-v0", task=str(task))
+    with pytest.raises(ValueError, match="no standby position"):
+        gym.make_vec("AOSoar-v0", num_envs=2, task=str(task))

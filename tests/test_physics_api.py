@@ -131,7 +131,9 @@ def test_a_controller_rate_other_than_the_tick_rate_is_refused(tmp_path):
         (REPO_CONFIGS / "simulation.toml").read_text().replace("tick_hz = 500.0", "tick_hz = 250.0")
     )
     (tmp_path / "simulation.toml").write_text(text)
-    with pytest.raises(ValueError, match=r"loop.rate_hz: 500 Hz must equal .*tick_hz \(250 Hz\)"):
+    with pytest.raises(
+        ValueError, match=r"loop.rate_hz: 500 Hz must equal .*tick_hz \(250 Hz, simulation.toml\)"
+    ):
         physics.check_config(tmp_path)
 
 

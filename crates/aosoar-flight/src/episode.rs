@@ -75,6 +75,87 @@ fn unit(rng: &mut Xoshiro256PlusPlus) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// The standby start at the given jet speed (m/s) and slope (deg): on the vertical
+/// `ahead_of_edge_m` ahead of the top edge, else the nearest one (0.1 m steps, forward first, up
+/// to 0.6 m away) where holding position needs `throttle_pct` inside the jet's core (in some
+/// conditions the band is high enough that it is not on the first).
+fn standby(
+    plant: &PlantConfig,
+    wind: &WindSource,
+    jet_mps: f64,
+    slope_deg: f64,
+    ahead_of_edge_m: f64,
+    throttle_pct: f64,
+) -> Result<[f64; 3], FlightError> {
+    let mut s = wind.sampler();
+    s.set_conditions(jet_mps, slope_deg);
+    let offsets = [
+        0.0, 0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4, 0.5, -0.5, 0.6, -0.6,
+    ];
+    let (x, z) = offsets
+        .iter()
+        .find_map(|d| {
+            standby_position(
+                plant,
+                &s,
+                slope_deg,
+                ahead_of_edge_m + d,
+                throttle_pct / 100.0,
+            )
+        })
+        .ok_or_else(|| {
+            FlightError::Setpoint(format!(
+                "no standby position needing {throttle_pct} % at jet {jet_mps:.2} m/s, slope \
+                 {slope_deg:.2} deg"
+            ))
+        })?;
+    Ok([x, 0.0, z])
+}
+
+/// For a task that starts at a standby: that a standby exists at the ends and the middle of the
+/// ranges its episodes start in (jet speed x slope, 3 x 3), so that a task whose conditions reach
+/// beyond the standby's is refused when it is loaded, not at a random reset of a training run.
+pub fn check_standbys(task: &Task, plant: &PlantConfig, wind: &WindSource) -> Result<(), String> {
+    let Start::Standby {
+        standby_throttle_pct,
+        standby_ahead_of_edge_m,
+    } = task.start
+    else {
+        return Ok(());
+    };
+    let starts = |c: &crate::task::Condition| {
+        let (lo, hi) = match c {
+            crate::task::Condition::Knots(_) => {
+                let v = c.schedule(0.0).value(0.0);
+                (v, v)
+            }
+            _ => c.range(),
+        };
+        [lo, 0.5 * (lo + hi), hi]
+    };
+    for jet in starts(&task.conditions.jet_speed_mps) {
+        for slope in starts(&task.conditions.slope_deg) {
+            if let Err(e) = standby(
+                plant,
+                wind,
+                jet,
+                slope,
+                standby_ahead_of_edge_m,
+                standby_throttle_pct,
+            ) {
+                let e = e.to_string();
+                return Err(format!(
+                    "task {:?}: {}; its episodes may start there (conditions.jet_speed_mps, \
+                     conditions.slope_deg): narrow them, or change start.standby_throttle_pct",
+                    task.name,
+                    e.trim_start_matches("setpoint: ")
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Episode {
     /// Draw the episode's conditions from `seed`, start where the task says, hold the start.
     pub fn new(
@@ -94,35 +175,14 @@ impl Episode {
             Start::Standby {
                 standby_throttle_pct,
                 standby_ahead_of_edge_m,
-            } => {
-                let mut s = wind.sampler();
-                s.set_conditions(jet.value(0.0), slope.value(0.0));
-                // On the vertical the task names, else the nearest one (0.1 m steps, forward
-                // first, up to 0.6 m away) where the throttle is reached inside the jet's core:
-                // in some conditions the band is high enough that it is not on the first.
-                let offsets = [
-                    0.0, 0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4, 0.5, -0.5, 0.6, -0.6,
-                ];
-                let (x, z) = offsets
-                    .iter()
-                    .find_map(|d| {
-                        standby_position(
-                            &plant,
-                            &s,
-                            slope.value(0.0),
-                            standby_ahead_of_edge_m + d,
-                            standby_throttle_pct / 100.0,
-                        )
-                    })
-                    .ok_or_else(|| {
-                        FlightError::Setpoint(format!(
-                            "no standby position needing {standby_throttle_pct} % at jet {:.2} m/s, slope {:.2} deg",
-                            jet.value(0.0),
-                            slope.value(0.0)
-                        ))
-                    })?;
-                [x, 0.0, z]
-            }
+            } => standby(
+                &plant,
+                &wind,
+                jet.value(0.0),
+                slope.value(0.0),
+                standby_ahead_of_edge_m,
+                standby_throttle_pct,
+            )?,
         };
         let setup = Setup {
             plant,
@@ -364,6 +424,24 @@ mod tests {
         let p = Arc::new(PlantConfig::default_config());
         let w = p.builtin_wind().unwrap();
         (p, w)
+    }
+
+    /// A task whose episodes could start where no standby exists is refused when checked (not
+    /// at the reset that draws such conditions); the built-in tasks pass.
+    #[test]
+    fn a_task_reaching_beyond_the_standby_is_refused_before_any_episode() {
+        let (p, w) = parts();
+        for name in ["default", "wind_sweep", "slope_sweep", "no_ramp"] {
+            check_standbys(&Task::load(name).unwrap(), &p, &w).unwrap();
+        }
+        let mut task = Task::load("default").unwrap();
+        task.conditions.slope_deg = crate::task::Condition::Uniform([21.0, 30.0]);
+        let e = check_standbys(&task, &p, &w).unwrap_err();
+        assert!(e.contains("slope 30.00 deg"), "{e}");
+        assert!(e.contains("conditions.slope_deg"), "{e}");
+        // And the reset that draws it would have failed.
+        task.conditions.slope_deg = crate::task::Condition::Constant(30.0);
+        assert!(Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).is_err());
     }
 
     /// Setpoints are kept the task's clearance above the ramp and, behind the edge, above the

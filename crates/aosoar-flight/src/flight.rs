@@ -127,8 +127,8 @@ pub fn check_timing(plant: &PlantConfig, controller: &ControllerConfig) -> Resul
         return Err(ConfigError::new(
             "loop.rate_hz",
             format!(
-                "{loop_hz} Hz must equal the plant's simulation.tick_hz ({tick_hz} Hz): the \
-                 autopilot runs once per plant tick"
+                "{loop_hz} Hz must equal the plant's simulation.tick_hz ({tick_hz} Hz, \
+                 simulation.toml): the autopilot runs once per plant tick; change either file"
             ),
         )
         .in_file("controller.toml"));
@@ -403,7 +403,9 @@ mod tests {
         controller.loop_.rate_hz = 250.0;
         let e = check_timing(&plant, &controller).unwrap_err().to_string();
         assert!(
-            e.contains("loop.rate_hz") && e.contains("250 Hz") && e.contains("tick_hz (500 Hz)"),
+            e.contains("loop.rate_hz")
+                && e.contains("250 Hz")
+                && e.contains("tick_hz (500 Hz, simulation.toml)"),
             "{e}"
         );
     }

@@ -568,6 +568,8 @@ fn load_task(
     // in parallel): resets then never wait for a solve (issue #4: well under 10 ms).
     let (lo, hi) = task.conditions.slope_deg.range();
     py.detach(|| ctx.builtin.presolve(lo, hi));
+    py.detach(|| aosoar_flight::episode::check_standbys(&task, &ctx.config, &ctx.builtin))
+        .map_err(value_error)?;
     Ok(task)
 }
 
