@@ -4,7 +4,11 @@
 //! effectiveness from angle-of-attack and throttle steps. Prints the values for
 //! `configs/controller.toml`.
 //!
-//! `cargo run --release -p aosoar-flight --example fit_effectiveness`
+//! `cargo run --release -p aosoar-flight --example fit_effectiveness [CONFIG_DIR]`
+//!
+//! With a configuration folder (a copy of `configs/` with an aircraft of your own) it fits that
+//! aircraft: refit these after changing the airframe, its mass or inertia, its aerodynamics or its
+//! propeller, or the autopilot flies with the effectiveness of the paper's aircraft.
 //!
 //! Each step is flown in the bare jet (ramp flat, slope 0) at the jet's centre, trimmed for level
 //! flight at the jet speed, turbulence off; the response is read off the plant's true angular
@@ -138,7 +142,13 @@ fn fit_quadratic(vs: &[f64], ys: &[f64]) -> (f64, f64) {
 }
 
 fn main() {
-    let cfg = Arc::new(PlantConfig::default_config());
+    let cfg = Arc::new(match std::env::args().nth(1) {
+        Some(dir) => PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(
+            std::path::Path::new(&dir),
+        ))
+        .unwrap_or_else(|e| panic!("{e}")),
+        None => PlantConfig::default_config(),
+    });
     let wind = cfg.builtin_wind().unwrap();
     let vs = [8.0, 9.0, 10.0, 11.0, 12.0, 13.0];
     for (name, which) in [("pitch_eff", 0), ("roll_eff", 1), ("yaw_eff", 2)] {

@@ -1,6 +1,7 @@
 //! Reproduces the fitted numbers of `configs/aircraft.toml` and prints the figures they give.
 //!
-//! `cargo run --release -p aosoar-plant --example calibrate`
+//! `cargo run --release -p aosoar-plant --example calibrate [CONFIG_DIR]` (a configuration
+//! folder, a copy of `configs/`, to fit an aircraft of your own; default the built-in one)
 //!
 //! Fits, one number each, in this order (each a 1-D bisection on the full model):
 //! - `aero.induced_k`: minimum sink at 9.1 m/s (paper, Sec. III-C), with `aero.cd0` from the
@@ -58,8 +59,18 @@ fn edge_equilibrium_height(cfg: &PlantConfig, wind: &WindSource, jet: f64, slope
         .fold(f64::NAN, f64::min)
 }
 
+fn config() -> PlantConfig {
+    match std::env::args().nth(1) {
+        Some(dir) => PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(
+            std::path::Path::new(&dir),
+        ))
+        .unwrap_or_else(|e| panic!("{e}")),
+        None => PlantConfig::default_config(),
+    }
+}
+
 fn main() {
-    let mut cfg = PlantConfig::default_config();
+    let mut cfg = config();
     let wind = cfg.builtin_wind().expect("wind model");
 
     let k = bisect(0.03, 0.4, |k| {
@@ -102,8 +113,8 @@ fn main() {
     });
     println!("propulsion.cd_windmill = {cd:.4}  (fitted; the config holds the value in use)");
 
-    // Figures of the configuration as it is in configs/ (not the fit above).
-    let cfg = PlantConfig::default_config();
+    // Figures of the configuration as it is (not the fit above).
+    let cfg = config();
     let polar = GlidePolar::standard(&cfg);
     let (v_ms, s_ms) = polar.minimum_sink();
     println!("\nconfigs/ as they are:");
