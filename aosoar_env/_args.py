@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import warnings
 
 
 def whole_number(value, name: str, minimum: int, maximum: int = 2**64 - 1) -> int:
@@ -32,3 +34,29 @@ def seed_value(seed, name: str = "seed", count: int = 1) -> int:
         what = "" if count == 1 else f" (env i gets {name} + i, {count} envs)"
         raise ValueError(f"{name}: {seed!r} is outside the allowed range [0, {top}]{what}")
     return int(seed)
+
+
+# The TOML files a configuration folder may hold (a copy of ``configs/``); ``tasks/`` is a folder.
+CONFIG_FILES = (
+    "aircraft.toml", "tunnel.toml", "wind.toml", "simulation.toml", "controller.toml",
+    "aosearch.toml", "train_ppo.toml", "train_sac.toml",
+)  # fmt: skip
+
+
+def config_folder(config) -> str | None:
+    """``config`` as a path (None stays None), with a warning for any TOML file in it that no
+    part of AOSoar reads (``aicraft.toml``: the built-in aircraft would fly without a word)."""
+    if config is None:
+        return None
+    path = os.fspath(config)
+    if os.path.isdir(path):
+        unknown = sorted(
+            f for f in os.listdir(path) if f.endswith(".toml") and f not in CONFIG_FILES
+        )
+        if unknown:
+            warnings.warn(
+                f"config {path}: {', '.join(unknown)} not read (a configuration folder's files are"
+                f" {', '.join(CONFIG_FILES)} and tasks/*.toml)",
+                stacklevel=3,
+            )
+    return path

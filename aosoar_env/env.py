@@ -44,7 +44,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from ._args import seed_value
+from ._args import config_folder, seed_value
 
 OBSERVATION_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "airspeed",
@@ -100,6 +100,7 @@ class AOSoarEnv(gym.Env):
         render_mode: str | None = None,
     ):
         check_modes(action_mode, render_mode)
+        config = config_folder(config)
         self._core = _core.EnvCore(
             os.fspath(task),
             bool(turbulence),

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._args import whole_number
+from ._args import config_folder, whole_number
 
 __all__ = [
     "Equilibria",
@@ -38,7 +38,7 @@ PathLike = str | os.PathLike
 
 
 def _config(config: PathLike | None) -> str | None:
-    return None if config is None else os.fspath(config)
+    return config_folder(config)
 
 
 def _model(model: str | os.PathLike) -> str:

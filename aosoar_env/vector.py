@@ -16,7 +16,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from ._args import seed_value, whole_number
+from ._args import config_folder, seed_value, whole_number
 from .env import OBSERVATION_NAMES, check_modes, single_spaces
 
 #: The numbers of an env's ``info`` in the order the Rust batch writes them: (name, entries).
@@ -66,7 +66,7 @@ class NativeBatch:
         check_modes(action_mode, None)
         num_envs = whole_number(num_envs, "num_envs", 1)
         threads = None if threads is None else whole_number(threads, "threads", 1)
-        config = None if config is None else os.fspath(config)
+        config = config_folder(config)
         decision_period_s = None if decision_period_s is None else float(decision_period_s)
         horizon_s = None if horizon_s is None else float(horizon_s)
         self.core = _core.VecEnvCore(

@@ -149,3 +149,13 @@ def test_a_task_whose_episodes_could_start_beyond_the_standby_is_refused_when_ma
         gym.make("AOSoar-v0", task=str(task))
     with pytest.raises(ValueError, match="no standby position"):
         gym.make_vec("AOSoar-v0", num_envs=2, task=str(task))
+
+
+def test_a_misnamed_file_in_a_folder_is_warned_about_not_silently_ignored(tmp_path):
+    d = tmp_path / "configs"
+    d.mkdir()
+    (d / "aicraft.toml").write_text((CONFIGS / "aircraft.toml").read_text())
+    with pytest.warns(UserWarning, match="aicraft.toml not read"):
+        physics.sink_rate(9.1, d)
+    with pytest.warns(UserWarning, match="aicraft.toml not read"):
+        gym.make("AOSoar-v0", task="no_ramp", config=d)
