@@ -44,15 +44,20 @@ CONFIG_FILES = (
 
 
 def config_folder(config) -> str | None:
-    """``config`` as a path (None stays None), with a warning for any TOML file in it that no
-    part of AOSoar reads (``aicraft.toml``: the built-in aircraft would fly without a word)."""
+    """``config`` as a path (None stays None), with a warning for any TOML file or folder in it
+    that no part of AOSoar reads (``aicraft.toml``, ``task/``: the built-in aircraft or task would
+    fly without a word)."""
     if config is None:
         return None
     path = os.fspath(config)
     if os.path.isdir(path):
-        unknown = sorted(
-            f for f in os.listdir(path) if f.endswith(".toml") and f not in CONFIG_FILES
-        )
+
+        def unread(f):
+            if os.path.isdir(os.path.join(path, f)):
+                return f != "tasks" and not f.startswith(".")
+            return f.endswith(".toml") and f not in CONFIG_FILES
+
+        unknown = sorted(f for f in os.listdir(path) if unread(f))
         if unknown:
             warnings.warn(
                 f"config {path}: {', '.join(unknown)} not read (a configuration folder's files are"

@@ -63,7 +63,9 @@ def excess_updraft_map(
         scale=250,
         width=0.0015,
     )
-    hinge_x = 0.0
+    from . import render
+
+    hinge_x = render.tunnel(config).ramp_hinge_x_m
     ax.fill(
         [hinge_x, x_top, x_top, hinge_x],
         [0.0, z_top, z0, z0],
@@ -281,7 +283,10 @@ def track_map(
     )
     ax.contour(xg, zg, excess, levels=[0.0], colors="k", linewidths=0.6, linestyles=":")
     fig.colorbar(cs, ax=ax, label="excess updraft = updraft - sink rate (m/s)", shrink=0.8)
-    ax.fill(*render.ramp_outline((x_top, z_top), tunnel.floor_z).T, color="saddlebrown")
+    ax.fill(
+        *render.ramp_outline((x_top, z_top), tunnel.floor_z, tunnel.ramp_hinge_x_m).T,
+        color="saddlebrown",
+    )
     ax.axvspan(0.0, extent[1] + 1, color="0.55")  # the nozzle block
     if "setpoint_x" in c:
         ax.plot(c["setpoint_x"], c["setpoint_z"], "x", color="0.35", ms=4, label="setpoints")

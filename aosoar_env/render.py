@@ -79,15 +79,16 @@ class Tunnel:
 
     floor_z: float
     nozzle_height_m: float
+    ramp_hinge_x_m: float = 0.0
 
 
 def tunnel(config: str | os.PathLike | None = None) -> Tunnel:
-    """The floor height and nozzle height the simulation uses: those of ``config``'s
+    """The floor height, nozzle height and ramp hinge the simulation uses: those of ``config``'s
     ``tunnel.toml``, else the built-in configuration's."""
-    floor_z, nozzle_height_m = _core.tunnel_floor_and_nozzle(
+    floor_z, nozzle_height_m, hinge_x = _core.tunnel_floor_and_nozzle(
         None if config is None else os.fspath(config)
     )
-    return Tunnel(floor_z=floor_z, nozzle_height_m=nozzle_height_m)
+    return Tunnel(floor_z=floor_z, nozzle_height_m=nozzle_height_m, ramp_hinge_x_m=hinge_x)
 
 
 def excess_grid(
@@ -122,11 +123,12 @@ def _excess_grid(wind_speed, slope_deg, extent, resolution_m, config):
     return xg, zg, excess
 
 
-def ramp_outline(top_edge: tuple[float, float], floor_z: float) -> np.ndarray:
+def ramp_outline(top_edge: tuple[float, float], floor_z: float, hinge_x: float = 0.0) -> np.ndarray:
     """The ramp's side view as a closed polygon, (4, 2) of (x, z), m: the plate from the hinge
-    at the origin to the top edge, and the closed space under it down to the floor."""
+    (at ``hinge_x`` on the lower lip's height) to the top edge, and the closed space under it
+    down to the floor."""
     x_top, z_top = top_edge
-    return np.array([[0.0, 0.0], [x_top, z_top], [x_top, floor_z], [0.0, floor_z]])
+    return np.array([[hinge_x, 0.0], [x_top, z_top], [x_top, floor_z], [hinge_x, floor_z]])
 
 
 def aircraft_outlines(
@@ -371,7 +373,7 @@ class SideView:
         ``track``. Returns the (480, 720, 3) uint8 frame, or None in a window."""
         s = {k: float(np.asarray(v).reshape(-1)[-1]) for k, v in sample.items()}
         self._draw_conditions(s["jet_speed"], s["slope_deg"])
-        self._ramp.set_xy(ramp_outline(top_edge, self.tunnel.floor_z))
+        self._ramp.set_xy(ramp_outline(top_edge, self.tunnel.floor_z, self.tunnel.ramp_hinge_x_m))
         if region is not None:
             (rx0, rx1), (rz0, rz1) = region
             self._region.set_data([rx0, rx1, rx1, rx0, rx0], [rz0, rz0, rz1, rz1, rz0])

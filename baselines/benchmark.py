@@ -475,8 +475,15 @@ def check_jobs(policies, tasks, config: str | None = None) -> None:
         from aosoar_env import physics
 
         physics.check_config(config)
+    from baselines.aosearch import AOSearchConfig
+
+    AOSearchConfig.for_folder(config)  # the folder's aosearch.toml, checked
+    from aosoar_env import _core
+
     for t in tasks:
-        task_region(t, config)  # loads the task: an unknown name lists the known ones
+        # Makes the task's env core: an unknown name lists the known ones, and the task's own
+        # checks (ticks, standby starts) run here rather than in a worker.
+        _core.EnvCore(t, True, None, None, config)
 
 
 def run(

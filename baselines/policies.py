@@ -8,7 +8,8 @@
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``;
 * a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
   a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
-  observation statistics saved beside it (loaded with it; refused if they are missing).
+  observation statistics saved beside it (loaded with it; refused if they are missing while the
+  training run's record says it normalised).
 
 Each returns an object with stable-baselines3's ``predict(obs, state=None, episode_start=None,
 deterministic=True) -> (action, state)``.
@@ -97,30 +98,33 @@ def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
 def _normalizer_path(path: str) -> str | None:
     """The observation statistics saved with the model at ``path``: ``<stem>_vecnormalize.pkl``
     beside a final model (``baselines.train``), ``<prefix>_vecnormalize_<N>_steps.pkl`` beside
-    SB3's checkpoint ``<prefix>_<N>_steps.zip``; None for a model trained without them. A
-    checkpoint or a recorded model whose statistics are missing raises: without them the policy
-    would be fed raw observations and act on them silently."""
+    SB3's checkpoint ``<prefix>_<N>_steps.zip``; None for a model trained without them. Where
+    the training run's record (``<stem>.json`` beside a final model, ``../<prefix>.json`` for a
+    checkpoint under ``checkpoints/``) says it normalised, missing statistics raise: without them
+    the policy would be fed raw observations and act on them silently. A model without its
+    record and without statistics beside it loads as trained on raw observations."""
     if not path.endswith(".zip"):
         return None
     stem = path[: -len(".zip")]
+    candidates = [(stem + "_vecnormalize.pkl", stem + ".json")]
     checkpoint = re.fullmatch(r"(.*)_(\d+)_steps", stem)
     if checkpoint:
-        stats = f"{checkpoint[1]}_vecnormalize_{checkpoint[2]}_steps.pkl"
-        expected = True  # baselines.train saves the statistics with every checkpoint
-    else:
-        stats = stem + "_vecnormalize.pkl"
-        record = stem + ".json"
-        expected = False
+        prefix = checkpoint[1]
+        record = os.path.join(
+            os.path.dirname(os.path.dirname(path)), os.path.basename(prefix) + ".json"
+        )
+        candidates.append((f"{prefix}_vecnormalize_{checkpoint[2]}_steps.pkl", record))
+    for stats, _ in candidates:
+        if os.path.isfile(stats):
+            return stats
+    for stats, record in candidates:
         if os.path.isfile(record):
             with open(record) as f:
-                expected = bool(json.load(f).get("vecnormalize"))
-    if os.path.isfile(stats):
-        return stats
-    if expected:
-        raise ValueError(
-            f"policy: {path!r} was trained on normalised observations, but their statistics "
-            f"{stats!r} are missing"
-        )
+                if json.load(f).get("vecnormalize"):
+                    raise ValueError(
+                        f"policy: {path!r} was trained on normalised observations ({record}), "
+                        f"but their statistics {stats!r} are missing"
+                    )
     return None
 
 

@@ -43,8 +43,10 @@ def load_config(algo: str, path: str | None = None) -> dict:
     if "env_config" in cfg:
         # The env's configuration folder (aircraft, tunnel, wind, ...), relative to this file.
         cfg["env_config"] = os.path.join(os.path.dirname(os.path.abspath(path)), cfg["env_config"])
-    if int(cfg["num_envs"]) < 1 or int(cfg["total_timesteps"]) < 1:
-        raise ValueError(f"{path}: num_envs and total_timesteps must be >= 1")
+    from aosoar_env._args import whole_number
+
+    for key in ("num_envs", "total_timesteps"):
+        cfg[key] = whole_number(cfg[key], f"{path}: {key}", 1)
     return cfg
 
 

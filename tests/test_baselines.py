@@ -156,25 +156,37 @@ def test_a_trained_model_or_checkpoint_loads_with_its_observation_statistics(tmp
 
     from baselines.policies import TRAINED, load_sb3
 
+    def put(src, dst):
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(os.path.join(TRAINED, src), dst)
+
     # The final model: its record names the statistics.
     assert load_sb3(os.path.join(TRAINED, "ppo_default.zip")).normalizer is not None
-    # An SB3 checkpoint, <prefix>_<N>_steps.zip beside <prefix>_vecnormalize_<N>_steps.pkl.
-    shutil.copy(os.path.join(TRAINED, "ppo_default.zip"), tmp_path / "ppo_default_50_steps.zip")
+    # An SB3 checkpoint, checkpoints/<prefix>_<N>_steps.zip beside
+    # <prefix>_vecnormalize_<N>_steps.pkl, its run's record one folder up.
+    ckpt = tmp_path / "checkpoints" / "ppo_default_50_steps.zip"
+    put("ppo_default.zip", ckpt)
+    assert load_sb3(ckpt).normalizer is None  # no record, no statistics: trained on raw ones
+    put("ppo_default.json", tmp_path / "ppo_default.json")
     with pytest.raises(ValueError, match="statistics .*_vecnormalize_50_steps.pkl.* are missing"):
-        load_sb3(tmp_path / "ppo_default_50_steps.zip")
-    shutil.copy(
-        os.path.join(TRAINED, "ppo_default_vecnormalize.pkl"),
-        tmp_path / "ppo_default_vecnormalize_50_steps.pkl",
+        load_sb3(ckpt)
+    put(
+        "ppo_default_vecnormalize.pkl",
+        tmp_path / "checkpoints/ppo_default_vecnormalize_50_steps.pkl",
     )
-    loaded = load_sb3(tmp_path / "ppo_default_50_steps.zip")
+    loaded = load_sb3(ckpt)
     assert loaded.normalizer is not None and not loaded.normalizer.training
-    # A recorded model whose statistics went missing is refused, not run on raw observations.
-    shutil.copy(os.path.join(TRAINED, "ppo_default.zip"), tmp_path / "ppo_default.zip")
-    shutil.copy(os.path.join(TRAINED, "ppo_default.json"), tmp_path / "ppo_default.json")
+    # A recorded final model whose statistics went missing is refused, not run on raw ones.
+    put("ppo_default.zip", tmp_path / "ppo_default.zip")
     with pytest.raises(ValueError, match="are missing"):
         load_sb3(tmp_path / "ppo_default.zip")
+    # A final model whose name happens to end like a checkpoint's loads its own statistics.
+    put("ppo_default.zip", tmp_path / "ppo_gust_10_steps.zip")
+    put("ppo_default.json", tmp_path / "ppo_gust_10_steps.json")
+    put("ppo_default_vecnormalize.pkl", tmp_path / "ppo_gust_10_steps_vecnormalize.pkl")
+    assert load_sb3(tmp_path / "ppo_gust_10_steps.zip").normalizer is not None
     # A model with no record and no statistics was trained on raw observations.
-    shutil.copy(os.path.join(TRAINED, "sac_default.zip"), tmp_path / "sac_plain.zip")
+    put("sac_default.zip", tmp_path / "sac_plain.zip")
     assert load_sb3(tmp_path / "sac_plain.zip").normalizer is None
 
 

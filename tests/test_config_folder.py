@@ -159,3 +159,54 @@ def test_a_misnamed_file_in_a_folder_is_warned_about_not_silently_ignored(tmp_pa
         physics.sink_rate(9.1, d)
     with pytest.warns(UserWarning, match="aicraft.toml not read"):
         gym.make("AOSoar-v0", task="no_ramp", config=d)
+    (d / "task").mkdir()
+    with pytest.warns(UserWarning, match="aicraft.toml, task not read"):
+        physics.sink_rate(9.1, d)
+
+
+def test_the_benchmark_refuses_a_bad_folder_before_it_flies(folder, tmp_path):
+    edit(folder / "aosearch.toml", "threshold = 21.5", "threshold = -1.0")
+    with pytest.raises(ValueError, match="aosearch.toml: threshold"):
+        benchmark.check_jobs(["hold"], ["default"], str(folder))
+    edit(folder / "aosearch.toml", "threshold = -1.0", "threshold = 43.0")
+    edit(
+        folder / "tasks" / "default.toml",
+        "slope_deg = { uniform = [21.0, 26.0] }",
+        "slope_deg = { uniform = [21.0, 30.0] }",
+    )
+    with pytest.raises(ValueError, match="no standby position"):
+        benchmark.check_jobs(["hold"], ["default"], str(folder))
+
+
+def test_aosoar_fly_draws_the_folders_tunnel(folder, tmp_path, monkeypatch):
+    from aosoar_env import cli, plots
+
+    seen = []
+    for name in ("time_series", "track_map"):
+        real = getattr(plots, name)
+
+        def spy(*args, _real=real, **kwargs):
+            seen.append(kwargs.get("config"))
+            return _real(*args, **kwargs)
+
+        monkeypatch.setattr(plots, name, spy)
+    cli.fly("default", "hold", 0, tmp_path / "f", progress=False, config=str(folder))
+    assert seen == [str(folder), str(folder)]
+
+
+def test_a_moved_hinge_is_drawn_and_a_ramp_past_the_winds_domain_is_refused(tmp_path):
+    from aosoar_env import render
+
+    d = tmp_path / "configs"
+    shutil.copytree(CONFIGS, d)
+    edit(d / "tunnel.toml", "ramp_hinge_x_m = 0.0", "ramp_hinge_x_m = -0.5")
+    assert render.tunnel(d).ramp_hinge_x_m == -0.5
+    outline = render.ramp_outline(physics.ramp_top_edge(23.2, d), -1.0, -0.5)
+    assert outline[0].tolist() == [-0.5, 0.0]
+    # The solve ends 4 m downstream: beyond it the wind would be still air over a crest lying
+    # flat 4.44 m downstream.
+    edit(d / "tunnel.toml", "ramp_hinge_x_m = -0.5", "ramp_hinge_x_m = -2.0")
+    physics.check_config(d)
+    edit(d / "wind.toml", "downstream_length_m = 12.0", "downstream_length_m = 4.0")
+    with pytest.raises(ValueError, match=r"wind.toml.*solver.downstream_length_m"):
+        physics.check_config(d)

@@ -61,10 +61,17 @@ fn edge_equilibrium_height(cfg: &PlantConfig, wind: &WindSource, jet: f64, slope
 
 fn config() -> PlantConfig {
     match std::env::args().nth(1) {
-        Some(dir) => PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(
-            std::path::Path::new(&dir),
-        ))
-        .unwrap_or_else(|e| panic!("{e}")),
+        Some(dir) => {
+            let dir = std::path::Path::new(&dir);
+            // A missing file falls back to the built-in one: a mistyped folder must not.
+            assert!(
+                dir.is_dir(),
+                "{}: not a folder of TOML files",
+                dir.display()
+            );
+            PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(dir))
+                .unwrap_or_else(|e| panic!("{e}"))
+        }
         None => PlantConfig::default_config(),
     }
 }
@@ -117,7 +124,7 @@ fn main() {
     let cfg = config();
     let polar = GlidePolar::standard(&cfg);
     let (v_ms, s_ms) = polar.minimum_sink();
-    println!("\nconfigs/ as they are:");
+    println!("\nthe configuration as it is:");
     println!(
         "  minimum sink {s_ms:.3} m/s at {v_ms:.2} m/s; sink at 10.3 m/s {:.3} m/s (+{:.0} %)",
         polar.sink_rate(10.3),

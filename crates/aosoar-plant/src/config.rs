@@ -243,19 +243,30 @@ impl PlantConfig {
         let wind: WindParams = from_toml_str(&text, &origin)?;
         wind.validate().map_err(|e| e.in_file(&origin))?;
 
-        // The wind is solved over the field's x range: the ramp lying flat must end inside it.
+        // The wind is solved over the field's x range and the solver's domain (beyond its
+        // outflow the wind is still air): the ramp lying flat must end inside both, with room for
+        // the flow past the crest (1 m).
         let (x_top, _) = tunnel.geometry.ramp_top_edge(0.0);
-        if x_top <= wind.field.x_min_m {
-            return Err(ConfigError::new(
-                "x_min_m",
-                format!(
-                    "{} m is not downstream of the ramp's top edge lying flat (x = {x_top:.2} m, \
-                     tunnel.toml geometry.ramp_length_m)",
-                    wind.field.x_min_m
-                ),
-            )
-            .in_table("field")
-            .in_file(&origin));
+        for (table, key, x_end) in [
+            ("field", "x_min_m", wind.field.x_min_m),
+            (
+                "solver",
+                "downstream_length_m",
+                -wind.solver.downstream_length_m,
+            ),
+        ] {
+            if x_top - 1.0 <= x_end {
+                return Err(ConfigError::new(
+                    key,
+                    format!(
+                        "the wind must reach at least 1 m past the ramp's top edge lying flat \
+                         (x = {x_top:.2} m, tunnel.toml geometry.ramp_length_m and \
+                         ramp_hinge_x_m), and it ends at x = {x_end} m"
+                    ),
+                )
+                .in_table(table)
+                .in_file(&origin));
+            }
         }
 
         let (text, origin) = read(&paths.simulation, DEFAULT_SIMULATION, "simulation.toml")?;

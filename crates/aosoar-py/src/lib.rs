@@ -274,9 +274,9 @@ fn ramp_top_edge(slope_deg: f64, config: Option<PathBuf>) -> PyResult<(f64, f64)
 /// configuration, for drawing it.
 #[pyfunction]
 #[pyo3(signature = (config=None))]
-fn tunnel_floor_and_nozzle(config: Option<PathBuf>) -> PyResult<(f64, f64)> {
+fn tunnel_floor_and_nozzle(config: Option<PathBuf>) -> PyResult<(f64, f64, f64)> {
     let g = &context(config)?.config.tunnel;
-    Ok((g.floor_z(), g.nozzle_height_m))
+    Ok((g.floor_z(), g.nozzle_height_m, g.ramp_hinge_x_m))
 }
 
 #[pyfunction]
