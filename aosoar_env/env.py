@@ -106,7 +106,7 @@ class AOSoarEnv(gym.Env):
             bool(turbulence),
             None if decision_period_s is None else float(decision_period_s),
             None if horizon_s is None else float(horizon_s),
-            None if config is None else os.fspath(config),
+            config,
         )
         self.action_mode = action_mode
         self.render_mode = render_mode
@@ -116,7 +116,7 @@ class AOSoarEnv(gym.Env):
         self._reset_done = False
         self._ended = False
         self._seeded = False
-        self._config = None if config is None else os.fspath(config)
+        self._config = config
         self._view = None
         self._track = None
         self._termination = None

@@ -144,15 +144,7 @@ fn fit_quadratic(vs: &[f64], ys: &[f64]) -> (f64, f64) {
 fn main() {
     let cfg = Arc::new(match std::env::args().nth(1) {
         Some(dir) => {
-            let dir = std::path::Path::new(&dir);
-            // A missing file falls back to the built-in one: a mistyped folder must not.
-            assert!(
-                dir.is_dir(),
-                "{}: not a folder of TOML files",
-                dir.display()
-            );
-            PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(dir))
-                .unwrap_or_else(|e| panic!("{e}"))
+            PlantConfig::load_folder(std::path::Path::new(&dir)).unwrap_or_else(|e| panic!("{e}"))
         }
         None => PlantConfig::default_config(),
     });

@@ -62,15 +62,7 @@ fn edge_equilibrium_height(cfg: &PlantConfig, wind: &WindSource, jet: f64, slope
 fn config() -> PlantConfig {
     match std::env::args().nth(1) {
         Some(dir) => {
-            let dir = std::path::Path::new(&dir);
-            // A missing file falls back to the built-in one: a mistyped folder must not.
-            assert!(
-                dir.is_dir(),
-                "{}: not a folder of TOML files",
-                dir.display()
-            );
-            PlantConfig::load(&aosoar_plant::config::ConfigPaths::from_dir(dir))
-                .unwrap_or_else(|e| panic!("{e}"))
+            PlantConfig::load_folder(std::path::Path::new(&dir)).unwrap_or_else(|e| panic!("{e}"))
         }
         None => PlantConfig::default_config(),
     }

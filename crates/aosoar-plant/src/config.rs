@@ -222,6 +222,18 @@ impl PlantConfig {
         Ok(aosoar_wind::WindSource::Builtin(std::sync::Arc::new(model)))
     }
 
+    /// [`PlantConfig::load`] of a configuration folder (`ConfigPaths::from_dir`); a path that
+    /// is not a folder is an error, not the built-in files (which stand in for missing ones).
+    pub fn load_folder(dir: &Path) -> Result<Self, ConfigError> {
+        if !dir.is_dir() {
+            return Err(ConfigError::new(
+                "config",
+                format!("{} is not a folder of TOML files", dir.display()),
+            ));
+        }
+        Self::load(&ConfigPaths::from_dir(dir))
+    }
+
     /// Load and validate; an error names the file, the key and the allowed range.
     pub fn load(paths: &ConfigPaths) -> Result<Self, ConfigError> {
         let (text, origin) = read(&paths.aircraft, DEFAULT_AIRCRAFT, "aircraft.toml")?;

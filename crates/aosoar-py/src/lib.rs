@@ -65,19 +65,11 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
     if let Some(c) = cache.lock().expect("context cache").get(&key) {
         return Ok(c.clone());
     }
-    let paths = match &config_dir {
-        None => ConfigPaths::default(),
-        Some(dir) => {
-            if !dir.is_dir() {
-                return Err(value_error(format!(
-                    "config: {} is not a folder of TOML files",
-                    dir.display()
-                )));
-            }
-            ConfigPaths::from_dir(dir)
-        }
+    let config = match &config_dir {
+        None => PlantConfig::load(&ConfigPaths::default()),
+        Some(dir) => PlantConfig::load_folder(dir),
     };
-    let config = Arc::new(PlantConfig::load(&paths).map_err(value_error)?);
+    let config = Arc::new(config.map_err(value_error)?);
     let controller = match config_dir.as_ref().map(|d| d.join("controller.toml")) {
         Some(path) if path.exists() => {
             aosoar_autopilot::ControllerConfig::load(&path).map_err(value_error)?
