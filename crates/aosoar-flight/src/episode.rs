@@ -123,16 +123,9 @@ pub fn check_standbys(task: &Task, plant: &PlantConfig, wind: &WindSource) -> Re
     else {
         return Ok(());
     };
-    let starts = |c: &crate::task::Condition| {
-        let (lo, hi) = match c {
-            crate::task::Condition::Knots(_) => {
-                let v = c.schedule(0.0).value(0.0);
-                (v, v)
-            }
-            _ => c.range(),
-        };
-        [lo, 0.5 * (lo + hi), hi]
-    };
+    // The values an episode starts from, drawn as `Episode::new` draws them: a uniform range's
+    // ends and middle; a constant or a schedule has one.
+    let starts = |c: &crate::task::Condition| [0.0, 0.5, 1.0].map(|d| c.schedule(d).value(0.0));
     for jet in starts(&task.conditions.jet_speed_mps) {
         for slope in starts(&task.conditions.slope_deg) {
             if let Err(e) = standby(
