@@ -53,8 +53,11 @@ def config_folder(config) -> str | None:
     if os.path.isdir(path):
 
         def unread(f):
-            if os.path.isdir(os.path.join(path, f)):
-                return f != "tasks" and not f.startswith(".")
+            sub = os.path.join(path, f)
+            if os.path.isdir(sub):
+                # A configuration folder of its own inside (configs/chain) is meant.
+                nested = any(os.path.isfile(os.path.join(sub, c)) for c in CONFIG_FILES)
+                return f != "tasks" and not f.startswith(".") and not nested
             return f.endswith(".toml") and f not in CONFIG_FILES
 
         unknown = sorted(f for f in os.listdir(path) if unread(f))

@@ -14,14 +14,17 @@ unit; Parquet files carry it in their schema's metadata.
 
 Per decision (:data:`DECISION_COLUMNS`): ``time`` is the decision's end; ``x, y, z`` and
 ``airspeed`` are the state there; ``setpoint_*`` the setpoint flown to; ``cost`` (the AOSearch
-cost, paper eq. 6) and its terms ``throttle_pct`` (the decision's *mean* throttle), ``abs_xdot``,
-``abs_zdot``, ``abs_pitch_rate`` (means over the decision); ``jet_speed`` and ``slope_deg`` at the
-end; ``soared`` (mean throttle below the task's threshold), ``reward``, ``terminated``,
+cost, paper eq. 6) and its terms ``throttle_pct`` (the decision's *mean* commanded throttle),
+``abs_xdot``, ``abs_zdot``, ``abs_pitch_rate`` (means over the decision); ``motor_throttle_pct``
+(the decision's mean throttle reaching the motor, after the ESC's start threshold); ``jet_speed``
+and ``slope_deg`` at the end; ``soared`` (mean motor throttle below the task's threshold),
+``reward``, ``terminated``,
 ``truncated`` and ``termination`` (why the flight ended, empty while it goes on).
 
 Per tick (:data:`TICK_COLUMNS`): the true state (``EnvCore.trace()``): position, velocity,
 setpoint, Euler angles, body rates ``p, q, r``, control surfaces, the throttle *command* at that
-tick, airspeed, jet speed and slope.
+tick and the throttle reaching the motor, the propeller's speed (``rotor_rpm``), airspeed, jet
+speed and slope.
 
 ``log.columns`` is a dict of numpy arrays; ``to_csv``/``to_parquet`` write it and
 :func:`read_log` reads either file back into the same dict. No pandas needed; Parquet needs
@@ -41,14 +44,15 @@ __all__ = ["DECISION_COLUMNS", "TICK_COLUMNS", "UNITS", "FlightLog", "read_log"]
 
 DECISION_COLUMNS = (
     "episode", "decision", "time", "x", "y", "z", "setpoint_x", "setpoint_y", "setpoint_z",
-    "cost", "throttle_pct", "abs_xdot", "abs_zdot", "abs_pitch_rate", "airspeed", "jet_speed",
-    "slope_deg", "soared", "reward", "terminated", "truncated", "termination",
+    "cost", "throttle_pct", "motor_throttle_pct", "abs_xdot", "abs_zdot", "abs_pitch_rate",
+    "airspeed", "jet_speed", "slope_deg", "soared", "reward", "terminated", "truncated",
+    "termination",
 )  # fmt: skip
 TICK_COLUMNS = (
     "episode", "decision", "time", "x", "y", "z", "vx", "vy", "vz",
     "setpoint_x", "setpoint_y", "setpoint_z", "roll_deg", "pitch_deg", "yaw_deg", "p", "q", "r",
     "elevator_deg", "aileron_left_deg", "aileron_right_deg", "rudder_deg", "throttle_pct",
-    "airspeed", "jet_speed", "slope_deg",
+    "motor_throttle_pct", "rotor_rpm", "airspeed", "jet_speed", "slope_deg",
 )  # fmt: skip
 
 UNITS = {
@@ -58,7 +62,8 @@ UNITS = {
     "roll_deg": "deg", "pitch_deg": "deg", "yaw_deg": "deg",
     "p": "rad/s", "q": "rad/s", "r": "rad/s",
     "elevator_deg": "deg", "aileron_left_deg": "deg", "aileron_right_deg": "deg",
-    "rudder_deg": "deg", "throttle_pct": "%", "airspeed": "m/s", "jet_speed": "m/s",
+    "rudder_deg": "deg", "throttle_pct": "%", "motor_throttle_pct": "%", "rotor_rpm": "rpm",
+    "airspeed": "m/s", "jet_speed": "m/s",
     "slope_deg": "deg", "cost": "", "abs_xdot": "m/s", "abs_zdot": "m/s",
     "abs_pitch_rate": "rad/s", "soared": "", "reward": "", "terminated": "", "truncated": "",
     "termination": "",

@@ -134,6 +134,53 @@ def glide_polar(path: str | os.PathLike, *, config=None) -> str:
     return os.fspath(path)
 
 
+def propulsion_curves(path: str | os.PathLike, curves_csv: str | os.PathLike) -> str:
+    """Write the propulsion's curves as a PNG: the propeller's coefficients against the advance
+    ratio, and the steady thrust against the throttle command at each airspeed for both ESC drive
+    modes and the ``curve`` model, from the CSV of ``cargo run --release -p aosoar-plant
+    --example propulsion_curves [CONFIG_DIR]``. Returns the path."""
+    import csv
+
+    with open(curves_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    fig, (ax_c, ax_t) = _figure((11, 4.2), ncols=2)
+    coeff = [r for r in rows if r["kind"] == "coefficients"]
+    j = np.array([float(r["x"]) for r in coeff])
+    ax_c.plot(j, [float(r["thrust_n"]) for r in coeff], "b-", label="$C_T$")
+    ax_c.plot(j, [10 * float(r["torque_nm"]) for r in coeff], "r-", label="$10\\,C_Q$")
+    ax_c.axhline(0.0, color="k", lw=0.5)
+    ax_c.set(
+        xlabel="advance ratio J = V / (n D)",
+        title="propeller: blade elements, drag x windmilling factor",
+    )
+    ax_c.legend()
+    styles = {"freewheeling": "-", "braking": "--", "": ":"}
+    steady = [r for r in rows if r["kind"] == "steady"]
+    speeds = sorted({float(r["airspeed_mps"]) for r in steady})
+    colours = dict(zip(speeds, ["k", "tab:blue", "tab:orange", "tab:red"], strict=False))
+    for model, drive in sorted({(r["model"], r["drive"]) for r in steady}):
+        for v in speeds:
+            sel = [r for r in steady if (r["model"], r["drive"]) == (model, drive)
+                   and float(r["airspeed_mps"]) == v]  # fmt: skip
+            ax_t.plot(
+                [float(r["x"]) for r in sel],
+                [float(r["thrust_n"]) for r in sel],
+                styles.get(drive, ":"),
+                color=colours.get(v, "gray"),
+                lw=1.2,
+                label=f"{model} {drive} {v:g} m/s".replace("  ", " "),
+            )
+    ax_t.axhline(0.0, color="k", lw=0.5)
+    ax_t.set(xlabel="throttle command %", ylabel="steady thrust N", xlim=(0, 60), ylim=(-3, 5))
+    ax_t.set_title(
+        "steady thrust: chain freewheeling (solid), braking (dashed), curve (dotted)", fontsize=9
+    )
+    ax_t.legend(fontsize=6, ncol=3)
+    fig.tight_layout()
+    fig.savefig(path)
+    return os.fspath(path)
+
+
 def _log_columns(log, episode: int | None) -> dict[str, np.ndarray]:
     """The columns of ``log`` (a dict of columns, a ``FlightLog`` or a CSV/Parquet path), of one
     episode (default: the first in the log)."""

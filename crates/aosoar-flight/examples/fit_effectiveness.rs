@@ -120,8 +120,12 @@ fn thrust_step(cfg: &Arc<PlantConfig>, v: f64) -> f64 {
     let rho = cfg.simulation.air_density_kgm3;
     let t = powered(cfg, v, 0.0).expect("level trim");
     let a = &cfg.aircraft;
+    let propulsion = aosoar_plant::propulsion::Propulsion::new(&a.propulsion, rho);
+    let v_axial = v * t.alpha_rad.cos();
+    // Steady thrust: the rotor at the speed it settles at for each throttle.
     let f = |throttle: f64| {
-        aosoar_plant::propulsion::propeller(&a.propulsion, rho, throttle, v * t.alpha_rad.cos()).0
+        let n = propulsion.steady_rev_per_s(throttle, v_axial);
+        propulsion.thrust_torque(throttle, n, v_axial).0
     };
     (f(t.throttle + 0.01) - f(t.throttle - 0.01)) / 0.02 / a.mass.mass_kg / 9600.0
 }

@@ -27,7 +27,10 @@ impl Default for CostGains {
 /// Running means of the cost's terms.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CostTerms {
+    /// The commanded throttle, %: what the cost weighs (the onboard search read the command).
     pub throttle_pct: f64,
+    /// The throttle the motor receives after the ESC's start threshold, %: logged beside it.
+    pub motor_throttle_pct: f64,
     pub abs_xdot_mps: f64,
     pub abs_zdot_mps: f64,
     pub abs_pitch_rate_rad_s: f64,
@@ -36,8 +39,16 @@ pub struct CostTerms {
 
 impl CostTerms {
     #[inline]
-    pub fn add(&mut self, throttle_pct: f64, xdot: f64, zdot: f64, pitch_rate: f64) {
+    pub fn add(
+        &mut self,
+        throttle_pct: f64,
+        motor_throttle_pct: f64,
+        xdot: f64,
+        zdot: f64,
+        pitch_rate: f64,
+    ) {
         self.throttle_pct += throttle_pct;
+        self.motor_throttle_pct += motor_throttle_pct;
         self.abs_xdot_mps += xdot.abs();
         self.abs_zdot_mps += zdot.abs();
         self.abs_pitch_rate_rad_s += pitch_rate.abs();
@@ -49,6 +60,7 @@ impl CostTerms {
         let n = self.samples.max(1) as f64;
         CostTerms {
             throttle_pct: self.throttle_pct / n,
+            motor_throttle_pct: self.motor_throttle_pct / n,
             abs_xdot_mps: self.abs_xdot_mps / n,
             abs_zdot_mps: self.abs_zdot_mps / n,
             abs_pitch_rate_rad_s: self.abs_pitch_rate_rad_s / n,

@@ -20,10 +20,13 @@ pub const OBSERVATION_LEN: usize = 21;
 /// The values of a decision's `info` (a single env's dict, a vector env's arrays), in order: each
 /// name with its number of entries. Units: cost terms as in [`CostTerms`], position and setpoint
 /// in the tunnel frame (m, truth, not what the aircraft knows), airspeed and jet speed m/s, slope
-/// deg, time s (since the episode began), soared 0 or 1.
-pub const INFO_FIELDS: [(&str, usize); 12] = [
+/// deg, time s (since the episode began), soared 0 or 1. `throttle_pct` is the commanded
+/// throttle (what the cost weighs), `motor_throttle_pct` what the motor receives after the ESC's
+/// start threshold; both decision means.
+pub const INFO_FIELDS: [(&str, usize); 13] = [
     ("cost", 1),
     ("throttle_pct", 1),
+    ("motor_throttle_pct", 1),
     ("abs_xdot", 1),
     ("abs_zdot", 1),
     ("abs_pitch_rate", 1),
@@ -36,7 +39,7 @@ pub const INFO_FIELDS: [(&str, usize); 12] = [
     ("soared", 1),
 ];
 /// Entries of [`Episode::info`].
-pub const INFO_LEN: usize = 16;
+pub const INFO_LEN: usize = 17;
 
 /// How an action moves the setpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,7 +62,7 @@ pub struct Decision {
     pub terminated: bool,
     pub truncated: bool,
     pub end: Option<FlightEnd>,
-    /// Mean throttle below the task's threshold over the decision.
+    /// Mean throttle reaching the motor below the task's threshold over the decision.
     pub soared: bool,
     pub time_s: f64,
 }
@@ -273,7 +276,7 @@ impl Episode {
             truncated: !terminated
                 && time_s >= self.task.horizon_s - 0.5 * self.flight.plant().dt_s(),
             end,
-            soared: terms.throttle_pct < self.task.cost.soared_throttle_pct,
+            soared: terms.motor_throttle_pct < self.task.cost.soared_throttle_pct,
             time_s,
         };
         Ok(self.last)
@@ -344,6 +347,7 @@ impl Episode {
         [
             d.cost,
             d.terms.throttle_pct,
+            d.terms.motor_throttle_pct,
             d.terms.abs_xdot_mps,
             d.terms.abs_zdot_mps,
             d.terms.abs_pitch_rate_rad_s,

@@ -71,7 +71,12 @@ pub struct Sample {
     /// Roll, pitch, yaw (rad) relative to the local NED frame.
     pub euler_rad: [f64; 3],
     pub omega_rad_s: [f64; 3],
+    /// The autopilot's throttle command, %.
     pub throttle_pct: f64,
+    /// The throttle the motor receives (after the ESC's start threshold), %.
+    pub motor_throttle_pct: f64,
+    /// The propeller's speed, rpm (0 for the `curve` propulsion model).
+    pub rotor_rpm: f64,
     /// Elevator, left aileron, right aileron, rudder (rad), actual.
     pub surfaces_rad: [f64; 4],
     pub airspeed_mps: f64,
@@ -309,8 +314,11 @@ impl Flight {
         self.ended = self.plant.step(&actuator_command(&c));
         let v = self.autopilot.estimate().velocity_t;
         let throttle_pct = 100.0 * c.throttle;
-        self.window.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
-        self.total.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
+        let motor_pct = 100.0 * self.plant.motor_throttle();
+        self.window
+            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1]);
+        self.total
+            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1]);
         Ok(self.ended)
     }
 
@@ -376,6 +384,8 @@ impl Flight {
             euler_rad: [r, p, y],
             omega_rad_s: s.omega_b.into(),
             throttle_pct: 100.0 * self.last_commands.throttle,
+            motor_throttle_pct: 100.0 * self.plant.motor_throttle(),
+            rotor_rpm: 60.0 * a.rotor_rev_per_s,
             surfaces_rad: [
                 a.surfaces.elevator,
                 a.surfaces.aileron_left,

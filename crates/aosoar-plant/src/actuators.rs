@@ -1,5 +1,6 @@
-//! Servos and motor: first-order lag, rate limit and deflection limit (servos), first-order lag
-//! (motor). Integrated once per tick with the exact discretisation of the lag,
+//! Servos and motor command: first-order lag, rate limit and deflection limit (servos),
+//! first-order lag of the motor's throttle for the `curve` propulsion model (the `chain` model's
+//! ESC reads the command as sent; its rotor's inertia is the lag, `propulsion::rotor`). Integrated once per tick with the exact discretisation of the lag,
 //! `x += (1 - exp(-dt/tau)) (u - x)`, then the rate and deflection limits.
 
 use crate::aero::Surfaces;
@@ -18,7 +19,11 @@ pub struct ActuatorCommand {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Actuators {
     pub surfaces: Surfaces,
+    /// The throttle the propulsion reads (0..1).
     pub throttle: f64,
+    /// The rotor's speed, rev/s (the `chain` propulsion model's state; 0 for `curve`). A plant
+    /// started with a non-finite value starts the rotor at its steady speed there.
+    pub rotor_rev_per_s: f64,
 }
 
 /// Per-tick constants derived from the configuration.
@@ -33,10 +38,16 @@ pub struct ActuatorModel {
 }
 
 impl ActuatorModel {
-    pub fn new(p: &ActuatorParams, dt_s: f64) -> Self {
+    /// `lagged_motor`: whether the throttle follows the command with `motor_time_constant_s`
+    /// (else it is the command).
+    pub fn new(p: &ActuatorParams, dt_s: f64, lagged_motor: bool) -> Self {
         Self {
             servo_gain: 1.0 - (-dt_s / p.servo_time_constant_s).exp(),
-            motor_gain: 1.0 - (-dt_s / p.motor_time_constant_s).exp(),
+            motor_gain: if lagged_motor {
+                1.0 - (-dt_s / p.motor_time_constant_s).exp()
+            } else {
+                1.0
+            },
             max_step_rad: p.servo_rate_limit_deg_s.to_radians() * dt_s,
             elevator_limit_rad: p.elevator_limit_deg.to_radians(),
             aileron_limit_rad: p.aileron_limit_deg.to_radians(),
@@ -97,7 +108,7 @@ mod tests {
     #[test]
     fn servo_respects_rate_and_deflection_limits() {
         let c = PlantConfig::default_config();
-        let m = ActuatorModel::new(&c.aircraft.actuators, 0.002);
+        let m = ActuatorModel::new(&c.aircraft.actuators, 0.002, true);
         let mut a = Actuators::default();
         let cmd = ActuatorCommand {
             surfaces: Surfaces {
@@ -124,7 +135,7 @@ mod tests {
     fn motor_lag_reaches_63_percent_after_one_time_constant() {
         let c = PlantConfig::default_config();
         let tau = c.aircraft.actuators.motor_time_constant_s;
-        let m = ActuatorModel::new(&c.aircraft.actuators, 0.002);
+        let m = ActuatorModel::new(&c.aircraft.actuators, 0.002, true);
         let mut a = Actuators::default();
         let cmd = ActuatorCommand {
             throttle: 1.0,

@@ -4,7 +4,7 @@
 use crate::actuators::Actuators;
 use crate::aero::{Airframe, Wrench};
 use crate::config::AircraftConfig;
-use crate::propulsion::Propeller;
+use crate::propulsion::Propulsion;
 use crate::rigid_body::MassModel;
 use nalgebra::Vector3;
 
@@ -19,19 +19,19 @@ pub fn total_wrench(
     Aircraft::new(a, rho).wrench(v_air_b, omega_air_b, act)
 }
 
-/// Airframe and propeller of one aircraft in air of one density, their constants taken once:
+/// Airframe and propulsion of one aircraft in air of one density, their constants taken once:
 /// what the plant evaluates four times a tick.
 #[derive(Debug, Clone)]
 pub struct Aircraft {
     airframe: Airframe,
-    propeller: Propeller,
+    propulsion: Propulsion,
 }
 
 impl Aircraft {
     pub fn new(a: &AircraftConfig, rho: f64) -> Self {
         Self {
             airframe: Airframe::new(&a.aero, &a.geometry, rho),
-            propeller: Propeller::new(&a.propulsion, rho),
+            propulsion: Propulsion::new(&a.propulsion, rho),
         }
     }
 
@@ -44,12 +44,20 @@ impl Aircraft {
         act: &Actuators,
     ) -> Wrench {
         // The propeller first: two values live across the airframe's libm calls, not six.
-        let (thrust, torque) = self.propeller.thrust_torque(act.throttle, v_air_b.x);
+        let (thrust, torque) =
+            self.propulsion
+                .thrust_torque(act.throttle, act.rotor_rev_per_s, v_air_b.x);
         let mut w = self.airframe.wrench(v_air_b, omega_air_b, &act.surfaces);
         w.force.x += thrust;
         // The propeller turns clockwise seen from behind: its reaction rolls the airframe left.
         w.moment.x -= torque;
         w
+    }
+}
+
+impl Aircraft {
+    pub fn propulsion(&self) -> &Propulsion {
+        &self.propulsion
     }
 }
 

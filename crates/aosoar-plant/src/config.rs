@@ -63,28 +63,7 @@ pub struct AeroCoefficients {
     pub cn_dr_per_rad: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PropulsionParams {
-    pub diameter_m: f64,
-    pub ct0: f64,
-    pub j_zero_thrust: f64,
-    pub cq0: f64,
-    /// Torque `C_Q = cq0 (1 - (J/J_0)^2)^e`, e this: it falls more slowly than the thrust, so the
-    /// efficiency `J C_T / (2 pi C_Q)` stays below 1.
-    pub cq_shape_exponent: f64,
-    pub max_rev_per_s: f64,
-    /// The ESC's start threshold, %: below it the motor is off (the rotor windmills freely);
-    /// above it the rotor speed rises linearly to `max_rev_per_s` at 100 %. 0: none.
-    #[serde(default)]
-    pub esc_start_throttle_pct: f64,
-    pub windmill_onset_mps: f64,
-    pub windmill_onset_width_mps: f64,
-    pub cd_windmill: f64,
-    /// The windmilling drag left at rotor speed n is `(1 - (n/n0)^a)^b`, a and b these two.
-    pub windmill_unload_speed_exponent: f64,
-    pub windmill_unload_exponent: f64,
-}
+pub use crate::propulsion::PropulsionParams;
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -370,37 +349,7 @@ impl AircraftConfig {
             check_range("cn_dr_per_rad", a.cn_dr_per_rad, -1.0, 0.0)
         })()
         .map_err(|e| t(e, "aero"))?;
-        let p = &self.propulsion;
-        (|| {
-            check_positive("diameter_m", p.diameter_m, 2.0)?;
-            check_range("ct0", p.ct0, 0.0, 0.5)?;
-            check_range("j_zero_thrust", p.j_zero_thrust, 0.1, 3.0)?;
-            check_range("cq0", p.cq0, 0.0, 0.1)?;
-            check_range("cq_shape_exponent", p.cq_shape_exponent, 0.0, 2.0)?;
-            check_positive("max_rev_per_s", p.max_rev_per_s, 2000.0)?;
-            check_range(
-                "esc_start_throttle_pct",
-                p.esc_start_throttle_pct,
-                0.0,
-                50.0,
-            )?;
-            check_range("windmill_onset_mps", p.windmill_onset_mps, 0.0, 50.0)?;
-            check_positive("windmill_onset_width_mps", p.windmill_onset_width_mps, 10.0)?;
-            check_range("cd_windmill", p.cd_windmill, 0.0, 2.0)?;
-            check_range(
-                "windmill_unload_speed_exponent",
-                p.windmill_unload_speed_exponent,
-                0.5,
-                16.0,
-            )?;
-            check_range(
-                "windmill_unload_exponent",
-                p.windmill_unload_exponent,
-                0.5,
-                4.0,
-            )
-        })()
-        .map_err(|e| t(e, "propulsion"))?;
+        self.propulsion.validate().map_err(|e| t(e, "propulsion"))?;
         let act = &self.actuators;
         (|| {
             check_positive("servo_time_constant_s", act.servo_time_constant_s, 1.0)?;

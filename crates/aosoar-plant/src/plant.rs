@@ -112,7 +112,11 @@ impl Plant {
         let mut plant = Self {
             aircraft: Aircraft::new(a, config.simulation.air_density_kgm3),
             mass: mass_model(a, config.simulation.gravity_mps2),
-            actuator_model: ActuatorModel::new(&a.actuators, dt_s),
+            actuator_model: ActuatorModel::new(
+                &a.actuators,
+                dt_s,
+                crate::propulsion::Propulsion::new(&a.propulsion, 1.0).lagged_command(),
+            ),
             wind: wind.sampler(),
             turbulence: Dryden::new(seed, &config.wind.turbulence, dt_s, a.geometry.span_m),
             gust_span_average: aosoar_wind::span_average_factor(
@@ -171,6 +175,13 @@ impl Plant {
         self.set_conditions(jet_speed_mps, slope_deg)?;
         self.world.reset_cache();
         let air = self.sample_wind();
+        if !self.actuators.rotor_rev_per_s.is_finite() {
+            let v = self.axial_airspeed(&air);
+            self.actuators.rotor_rev_per_s = self
+                .aircraft
+                .propulsion()
+                .steady_rev_per_s(self.actuators.throttle, v);
+        }
         self.readings = self.read_sensors(&air, None);
         Ok(())
     }
@@ -231,6 +242,14 @@ impl Plant {
         }
     }
 
+    /// The airspeed along the body x axis (the propeller's), m/s.
+    fn axial_airspeed(&self, air: &AirAtAircraft) -> f64 {
+        let s = &self.state;
+        s.attitude_nb
+            .inverse_transform_vector(&tunnel_to_ned(&(s.velocity_t - air.velocity_t)))
+            .x
+    }
+
     fn wrench(&self, s: &RigidBodyState, air: &AirAtAircraft) -> crate::aero::Wrench {
         let v_air_t = s.velocity_t - air.velocity_t;
         let v_air_b = s
@@ -273,6 +292,14 @@ impl Plant {
         }
         self.actuator_model.step(&mut self.actuators, command);
         let air = self.sample_wind();
+        // The rotor's speed over the tick, from the torques at its start.
+        let v = self.axial_airspeed(&air);
+        self.actuators.rotor_rev_per_s = self.aircraft.propulsion().step_rotor(
+            self.actuators.throttle,
+            self.actuators.rotor_rev_per_s,
+            v,
+            self.dt_s,
+        );
         let mass = &self.mass;
         // RK4's stage weights 1, 2, 2, 1 (/6) also give the mean force over the tick.
         let mut stage = 0;
@@ -352,6 +379,13 @@ impl Plant {
     pub fn dt_s(&self) -> f64 {
         self.dt_s
     }
+    /// The throttle the motor receives (0..1, after the ESC's start threshold).
+    pub fn motor_throttle(&self) -> f64 {
+        self.aircraft
+            .propulsion()
+            .motor_throttle(self.actuators.throttle)
+    }
+
     /// True airspeed, m/s.
     pub fn airspeed_mps(&self) -> f64 {
         (self.state.velocity_t - self.wind_at_aircraft.mean_t - self.wind_at_aircraft.gust_t).norm()
@@ -400,6 +434,7 @@ pub fn hover_start(
                 ..Default::default()
             },
             throttle,
+            rotor_rev_per_s: f64::NAN,
         },
     }
 }

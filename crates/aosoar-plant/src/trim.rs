@@ -14,7 +14,7 @@
 
 use crate::actuators::Actuators;
 use crate::aero::Surfaces;
-use crate::aircraft::total_wrench;
+use crate::aircraft::Aircraft;
 use crate::config::PlantConfig;
 use nalgebra::{Matrix3, Vector3};
 
@@ -69,14 +69,17 @@ fn residual(
     let a = &cfg.aircraft;
     let rho = cfg.simulation.air_density_kgm3;
     let v_air_b = Vector3::new(airspeed * alpha.cos(), 0.0, airspeed * alpha.sin());
+    let aircraft = Aircraft::new(a, rho);
     let act = Actuators {
         surfaces: Surfaces {
             elevator,
             ..Default::default()
         },
         throttle,
+        // Steady flight: the rotor at the speed it settles at.
+        rotor_rev_per_s: aircraft.propulsion().steady_rev_per_s(throttle, v_air_b.x),
     };
-    let w = total_wrench(a, rho, &v_air_b, &Vector3::zeros(), &act);
+    let w = aircraft.wrench(&v_air_b, &Vector3::zeros(), &act);
     let weight = a.mass.mass_kg * cfg.simulation.gravity_mps2;
     // Gravity in body axes at this pitch, wings level.
     let gx = -weight * pitch.sin();
@@ -241,6 +244,7 @@ impl GlidePolar {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::aircraft::total_wrench;
 
     #[test]
     fn glide_trim_balances_forces_and_moments() {
@@ -270,6 +274,9 @@ mod tests {
                 ..Default::default()
             },
             throttle: 0.0,
+            rotor_rev_per_s: Aircraft::new(a, cfg.simulation.air_density_kgm3)
+                .propulsion()
+                .steady_rev_per_s(0.0, v_air_b.x),
         };
         let w = total_wrench(
             a,

@@ -490,6 +490,7 @@ fn fly<'py>(
     let cost = PyDict::new(py);
     cost.set_item("cost", flight.total().cost(flight.cost_gains()))?;
     cost.set_item("throttle_pct", t.throttle_pct)?;
+    cost.set_item("motor_throttle_pct", t.motor_throttle_pct)?;
     cost.set_item("abs_xdot", t.abs_xdot_mps)?;
     cost.set_item("abs_zdot", t.abs_zdot_mps)?;
     cost.set_item("abs_pitch_rate", t.abs_pitch_rate_rad_s)?;
@@ -530,6 +531,8 @@ fn samples_dict<'py>(
         d.set_item(*name, col(&|s| s.surfaces_rad[i].to_degrees()))?;
     }
     d.set_item("throttle_pct", col(&|s| s.throttle_pct))?;
+    d.set_item("motor_throttle_pct", col(&|s| s.motor_throttle_pct))?;
+    d.set_item("rotor_rpm", col(&|s| s.rotor_rpm))?;
     d.set_item("airspeed", col(&|s| s.airspeed_mps))?;
     d.set_item("jet_speed", col(&|s| s.jet_speed_mps))?;
     d.set_item("slope_deg", col(&|s| s.slope_deg))?;

@@ -1,5 +1,6 @@
-//! The 8.5x4 in fixed-pitch propeller on its motor: thrust and torque against throttle and
-//! airspeed, and the windmilling drag of the idle rotor (paper, Sec. III-C: the sink rate rises
+//! The propulsion as one curve (the `curve` model): thrust and torque of the 8.5x4 in propeller
+//! against throttle and airspeed, the rotor speed proportional to the throttle, and the
+//! windmilling drag of the idle rotor (paper, Sec. III-C: the sink rate rises
 //! sharply near 9.8 m/s because the non-folding propeller starts windmilling). The idle rotor's
 //! windmilling drag is `1/2 rho V^2 (pi D^2/4) cd_windmill` above the onset airspeed.
 //!
@@ -12,10 +13,40 @@
 //! thrust's shape, eta would grow linearly to J_0 and pass 1.) The thrust line is the body x axis
 //! through the centre of gravity.
 
-use crate::config::PropulsionParams;
+use serde::Deserialize;
+
+/// `[propulsion.curve]` of `configs/aircraft.toml`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurveParams {
+    pub ct0: f64,
+    pub j_zero_thrust: f64,
+    pub cq0: f64,
+    /// Torque `C_Q = cq0 (1 - (J/J_0)^2)^e`, e this: it falls more slowly than the thrust, so the
+    /// efficiency `J C_T / (2 pi C_Q)` stays below 1.
+    pub cq_shape_exponent: f64,
+    pub max_rev_per_s: f64,
+    /// The ESC's start threshold, %: below it the motor is off (the rotor windmills freely);
+    /// above it the rotor speed rises linearly to `max_rev_per_s` at 100 %. 0: none.
+    #[serde(default)]
+    pub esc_start_throttle_pct: f64,
+    pub windmill_onset_mps: f64,
+    pub windmill_onset_width_mps: f64,
+    pub cd_windmill: f64,
+    /// The windmilling drag left at rotor speed n is `(1 - (n/n0)^a)^b`, a and b these two.
+    pub windmill_unload_speed_exponent: f64,
+    pub windmill_unload_exponent: f64,
+}
+
+/// A curve model with the propeller's diameter (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PropulsionParams {
+    pub diameter_m: f64,
+    pub curve: CurveParams,
+}
 
 /// Smooth 0 -> 1 step of the windmilling onset (tanh, centred on the onset airspeed).
-pub fn windmill_onset(p: &PropulsionParams, airspeed_mps: f64) -> f64 {
+pub fn windmill_onset(p: &CurveParams, airspeed_mps: f64) -> f64 {
     let x = (airspeed_mps - p.windmill_onset_mps) / p.windmill_onset_width_mps;
     // Beyond |x| = 10 the step is flat to 2e-9: skip the transcendental on the hot path.
     if x > 10.0 {
@@ -54,15 +85,15 @@ pub fn propeller(
     throttle: f64,
     axial_airspeed_mps: f64,
 ) -> (f64, f64) {
-    Propeller::new(p, rho).thrust_torque(throttle, axial_airspeed_mps)
+    CurvePropeller::new(p, rho).thrust_torque(throttle, axial_airspeed_mps)
 }
 
 /// The propeller of one aircraft in air of one density, with the products of constants that
 /// `propeller` needs taken once (the plant keeps one per flight and evaluates it four times a
 /// tick).
 #[derive(Debug, Clone)]
-pub struct Propeller {
-    p: PropulsionParams,
+pub struct CurvePropeller {
+    p: CurveParams,
     /// J_0 D: the advance per revolution at zero thrust, m.
     j0_d: f64,
     /// rho D^4 C_T0 and rho D^5 C_Q0: thrust and torque per (rev/s)^2 at J = 0.
@@ -76,9 +107,10 @@ pub struct Propeller {
     rev_per_s_per_throttle: f64,
 }
 
-impl Propeller {
+impl CurvePropeller {
     pub fn new(p: &PropulsionParams, rho: f64) -> Self {
         let d = p.diameter_m;
+        let p = &p.curve;
         let disk_area = std::f64::consts::PI * d * d / 4.0;
         Self {
             p: p.clone(),
@@ -89,6 +121,12 @@ impl Propeller {
             esc_start: p.esc_start_throttle_pct / 100.0,
             rev_per_s_per_throttle: p.max_rev_per_s / (1.0 - p.esc_start_throttle_pct / 100.0),
         }
+    }
+
+    /// The throttle the motor receives (0..1): above the start threshold, rescaled onto 0..1.
+    #[inline]
+    pub fn motor_throttle(&self, throttle: f64) -> f64 {
+        ((throttle.clamp(0.0, 1.0) - self.esc_start) / (1.0 - self.esc_start)).max(0.0)
     }
 
     /// `propeller` of this propeller.
@@ -140,7 +178,11 @@ mod tests {
     use crate::config::PlantConfig;
 
     fn p() -> PropulsionParams {
-        PlantConfig::default_config().aircraft.propulsion
+        let a = PlantConfig::default_config().aircraft.propulsion;
+        PropulsionParams {
+            diameter_m: a.diameter_m,
+            curve: a.curve,
+        }
     }
 
     #[test]
@@ -161,7 +203,7 @@ mod tests {
     fn zero_thrust_at_the_zero_thrust_advance_ratio() {
         let p = p();
         let throttle = 0.5;
-        let v = p.j_zero_thrust * throttle * p.max_rev_per_s * p.diameter_m;
+        let v = p.curve.j_zero_thrust * throttle * p.curve.max_rev_per_s * p.diameter_m;
         let (t, q) = propeller(&p, 1.225, throttle, v * 0.999_999);
         assert!(t.abs() < 1e-3 && q.abs() < 1e-3, "{t} {q}");
     }
@@ -175,18 +217,19 @@ mod tests {
         let d = p.diameter_m;
         let (mut best, mut best_j) = (0.0_f64, 0.0);
         for i in 1..200 {
-            let j = p.j_zero_thrust * i as f64 / 200.0;
-            let (t, q) = propeller(&p, 1.225, n / p.max_rev_per_s, j * n * d);
+            let j = p.curve.j_zero_thrust * i as f64 / 200.0;
+            let (t, q) = propeller(&p, 1.225, n / p.curve.max_rev_per_s, j * n * d);
             let eta = t * j * n * d / (2.0 * std::f64::consts::PI * n * q);
             assert!(eta > 0.0 && eta < 1.0, "eta {eta} at J {j}");
             if eta > best {
                 (best, best_j) = (eta, j);
             }
         }
-        let expected = p.ct0 / (2.0 * std::f64::consts::PI * p.cq0) * p.j_zero_thrust * 0.5;
+        let expected =
+            p.curve.ct0 / (2.0 * std::f64::consts::PI * p.curve.cq0) * p.curve.j_zero_thrust * 0.5;
         assert!((best - expected).abs() < 1e-3, "{best} vs {expected}");
         assert!(
-            (best_j - p.j_zero_thrust / 2f64.sqrt()).abs() < 0.01,
+            (best_j - p.curve.j_zero_thrust / 2f64.sqrt()).abs() < 0.01,
             "{best_j}"
         );
     }
@@ -198,13 +241,13 @@ mod tests {
             &p,
             1.225,
             0.0,
-            p.windmill_onset_mps - 5.0 * p.windmill_onset_width_mps,
+            p.curve.windmill_onset_mps - 5.0 * p.curve.windmill_onset_width_mps,
         );
         let (above, _) = propeller(
             &p,
             1.225,
             0.0,
-            p.windmill_onset_mps + 5.0 * p.windmill_onset_width_mps,
+            p.curve.windmill_onset_mps + 5.0 * p.curve.windmill_onset_width_mps,
         );
         assert!(below.abs() < 1e-3 * above.abs());
         assert!(above < 0.0);
@@ -216,7 +259,7 @@ mod tests {
     fn esc_start_threshold_is_a_dead_zone_then_the_same_curve() {
         let plain = p();
         let mut esc = p();
-        esc.esc_start_throttle_pct = 4.8;
+        esc.curve.esc_start_throttle_pct = 4.8;
         let d0 = 0.048;
         for v in [8.5, 10.5, 11.5] {
             let idle = propeller(&esc, 1.225, 0.0, v);
@@ -246,9 +289,10 @@ mod tests {
         let drag = |p: &PropulsionParams, throttle: f64| -propeller(p, 1.225, throttle, v).0;
         let fast = p();
         let mut slow = p();
-        slow.windmill_unload_speed_exponent = 2.0;
-        slow.windmill_unload_exponent = 1.0;
-        let n0_throttle = v / (fast.j_zero_thrust * fast.diameter_m) / fast.max_rev_per_s;
+        slow.curve.windmill_unload_speed_exponent = 2.0;
+        slow.curve.windmill_unload_exponent = 1.0;
+        let n0_throttle =
+            v / (fast.curve.j_zero_thrust * fast.diameter_m) / fast.curve.max_rev_per_s;
         for p in [&fast, &slow] {
             let full = drag(p, 0.0);
             assert!(full > 0.0 && drag(p, n0_throttle).abs() < 1e-9);
