@@ -6,6 +6,8 @@ import numpy.typing as npt
 __version__: str
 # The numbers of an env's `info`, in order: (name, entries).
 INFO_FIELDS: list[tuple[str, int]]
+# The length of an observation (22; `aosoar_env.env.OBSERVATION_NAMES` names its entries).
+OBSERVATION_LEN: int
 
 _F = npt.NDArray[np.float64]
 
@@ -84,6 +86,7 @@ class EnvCore:
         horizon_s: float | None = None,
         config: str | None = None,
     ) -> None: ...
+    # The observation: float32, shape (OBSERVATION_LEN,).
     def reset(
         self, seed: int | None = None
     ) -> tuple[npt.NDArray[np.float32], dict[str, object]]: ...
@@ -124,6 +127,7 @@ class VecEnvCore:
         config: str | None = None,
         autoreset: str = "next_step",
     ) -> None: ...
+    # `obs` and `final_obs`: float32, shape (num_envs, OBSERVATION_LEN), written in place.
     def reset(self, seed: int | None, obs: npt.NDArray[np.float32]) -> None: ...
     def terminations(self) -> list[str | None]: ...
     def step(

@@ -19,10 +19,13 @@ Setpoints are then clipped to the search region and kept the task's `clearance_m
 ramp and, behind its top edge, above the ramp's plane extended; one outside the jet's core is
 ignored.
 
-Observation (``Box(float32, (21,))``), what the aircraft itself knows, never the wind:
+Observation (``Box(float32, (22,))``), what the aircraft itself knows, never the wind:
 motion-capture position x, y, z (m, tunnel frame); velocity estimate (m/s); roll, pitch, yaw
 estimate (rad); gyro p, q, r (rad/s); airspeed (m/s); the last throttle command (%); the last
-decision's mean throttle (%), |xdot|, |zdot| (m/s), |pitch rate| (rad/s); the setpoint x, y, z (m).
+decision's mean throttle (%), |xdot|, |zdot| (m/s), |pitch rate| (rad/s); the setpoint x, y, z (m);
+the last decision's mean |pitch increment| the outer loop's WLS commanded (rad; the reference
+implementation's later AOSearch cost term, not in the reward; appended last, so that the entries
+before it keep their indices).
 
 Termination: crash (with the obstacle's name in ``info["termination"]``) or leaving the jet or
 the hall. Truncation: at the end of the first decision reaching the task's horizon. Seeding:
@@ -49,8 +52,13 @@ from ._args import config_folder, seed_value
 OBSERVATION_NAMES = (
     "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "airspeed",
     "throttle_cmd_pct", "mean_throttle_pct", "mean_abs_xdot", "mean_abs_zdot",
-    "mean_abs_pitch_rate", "setpoint_x", "setpoint_y", "setpoint_z",
+    "mean_abs_pitch_rate", "setpoint_x", "setpoint_y", "setpoint_z", "mean_abs_pitch_increment",
 )  # fmt: skip
+if len(OBSERVATION_NAMES) != _core.OBSERVATION_LEN:  # the extension and this list must agree
+    raise ImportError(
+        f"aosoar_env: the Rust core's observation has {_core.OBSERVATION_LEN} entries, "
+        f"OBSERVATION_NAMES {len(OBSERVATION_NAMES)}: rebuild the extension (maturin develop)"
+    )
 
 
 RENDER_MODES = ("human", "rgb_array")

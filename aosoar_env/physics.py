@@ -209,8 +209,10 @@ def fly(
     (default: the setpoint). Returns numpy arrays sampled every ``every`` control ticks — time,
     x/y/z, vx/vy/vz, setpoint_x/y/z, roll/pitch/yaw_deg, p/q/r, elevator/aileron_left/
     aileron_right/rudder_deg, throttle_pct, airspeed, jet_speed, slope_deg — plus
-    ``mean_cost_terms`` (the AOSearch cost and its terms over the flight) and ``end`` (None, or
-    why the flight ended). 30 min at every=1 is 900,000 samples per array: decimate long flights.
+    ``mean_cost_terms`` (the AOSearch cost and its terms over the flight, and the mean
+    ``abs_pitch_increment`` of the outer loop's WLS, rad, which the cost leaves out) and ``end``
+    (None, or why the flight ended). 30 min at every=1 is 900,000 samples per array: decimate
+    long flights.
     """
     return _core.fly(
         _point(setpoint, "setpoint"),

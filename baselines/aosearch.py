@@ -142,7 +142,7 @@ class _Search:
 class AOSearch:
     """Algorithm 1 of the paper as a policy: ``predict(obs) -> (action, None)``.
 
-    ``obs`` is one observation (21,) or a batch (n, 21); each env of a batch has its own search
+    ``obs`` is one observation (22,) or a batch (n, 22); each env of a batch has its own search
     state, restarted where ``episode_start`` is true (and for all envs at the first call).
     ``seed`` fixes the random directions; env i of a batch uses the stream ``(seed, i)``.
     ``gains`` weigh the observation's cost terms: the env's ``cost_gains`` (what

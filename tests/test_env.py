@@ -54,6 +54,30 @@ def test_the_decision_s_cost_terms_are_means_over_its_ticks():
     e.close()
 
 
+def test_the_last_observation_entry_is_the_mean_pitch_increment_and_not_in_the_reward():
+    from aosoar_env.env import OBSERVATION_NAMES
+
+    assert len(OBSERVATION_NAMES) == 22 and OBSERVATION_NAMES[21] == "mean_abs_pitch_increment"
+    # The entries before it keep the indices of the 21-entry observation.
+    assert OBSERVATION_NAMES.index("setpoint_z") == 20
+    e = gym.make("AOSoar-v0", decision_period_s=1.0, horizon_s=4.0)
+    obs, _ = e.reset(seed=1000)
+    assert obs.shape == (22,) and obs[21] == 0.0
+    gains = e.unwrapped.cost_gains
+    for action in ([0.0, 0.0], [1.0, -1.0], [-1.0, 1.0]):
+        obs, reward, *_, info = e.step(np.array(action, np.float32))
+        assert np.isfinite(obs[21]) and obs[21] >= 0.0
+        # The reward is the paper's cost: the pitch rate's term, not the increment's.
+        terms = (info["throttle_pct"], info["abs_xdot"], info["abs_zdot"], info["abs_pitch_rate"])
+        assert reward == pytest.approx(-np.dot(gains, terms), rel=1e-12)
+        assert obs[17] == np.float32(info["abs_pitch_rate"])
+    assert obs[21] > 0.0  # the loop commanded some pitch while it moved
+    # After a reset, no decision yet: 0 again.
+    obs, _ = e.reset(seed=1001)
+    assert obs[21] == 0.0
+    e.close()
+
+
 def test_gymnasium_check_env(env):
     check_env(env.unwrapped, skip_render_check=True)
 

@@ -20,6 +20,9 @@ pub struct AttitudeThrustReference {
     pub thrust: f64,
     /// The WLS saw thrust at its lower bound (0): the updraft carries the aircraft.
     pub thrust_saturated_low: bool,
+    /// The pitch increment the WLS allocated (rad): `pitch_rad` less the filtered pitch. The
+    /// reference implementation's later AOSearch cost weighs its magnitude (docs/aosearch.md).
+    pub pitch_increment_rad: f64,
 }
 
 /// Inputs of one outer-loop evaluation (all filtered where the INDI law needs it).
@@ -186,5 +189,35 @@ pub fn step(
         yaw_rad: -yaw_t,
         thrust,
         thrust_saturated_low: thrust <= 1e-9 * p.thrust_units_full,
+        pitch_increment_rad: du[1],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pitch increment reported is the one the WLS allocated: the commanded pitch less the
+    /// filtered pitch it is added to.
+    #[test]
+    fn the_pitch_increment_is_the_commanded_pitch_less_the_filtered_one() {
+        let p = crate::ControllerConfig::default_config().outer;
+        let pitch = 0.1_f64;
+        let i = OuterInputs {
+            // 0.3 m under the setpoint: the loop asks for a climb, pitch among its means.
+            setpoint_t: Vector3::new(-1.0, 0.0, 1.7),
+            position_t: Vector3::new(-1.0, 0.0, 1.4),
+            velocity_t: Vector3::zeros(),
+            accel_filtered_t: Vector3::zeros(),
+            roll_filtered: 0.0,
+            pitch_filtered: pitch,
+            thrust_filtered: 0.2 * p.thrust_units_full,
+            body_x_t: Vector3::new(pitch.cos(), 0.0, pitch.sin()),
+            airspeed_mps: 9.0,
+            gravity_mps2: 9.81,
+        };
+        let r = step(&p, &i, &mut [0.0; 3]).unwrap();
+        assert!(r.pitch_increment_rad.abs() > 1e-6, "{r:?}");
+        assert!((r.pitch_rad - (pitch + r.pitch_increment_rad)).abs() < 1e-15);
+    }
 }

@@ -136,8 +136,8 @@ pub struct StepOut<'a> {
     /// flown, also where its episode ended and was reset in the same step; of the new episode
     /// where the step reset it (next-step autoreset).
     pub info: &'a mut [f64],
-    /// The last observation of each env (n x 21): equal to `obs` unless an episode ended and was
-    /// reset in the same step.
+    /// The last observation of each env (n x [`OBSERVATION_LEN`]): equal to `obs` unless an
+    /// episode ended and was reset in the same step.
     pub final_obs: &'a mut [f32],
 }
 

@@ -1,7 +1,9 @@
 //! The AOSearch cost (paper, eq. 6): `C = k1 T + k2 |xdot| + k3 |zdot| + k4 |q|`, T the throttle
 //! in %, xdot and zdot the ground speeds (m/s) along x and z, q the pitch rate (rad/s), averaged
 //! over a decision window. Computed from what the aircraft measures (motion-capture velocity
-//! estimate, gyro), as on board.
+//! estimate, gyro), as on board. [`CostTerms`] also averages the magnitude of the outer loop's
+//! commanded pitch increment, the last term of the reference implementation's later cost
+//! (docs/aosearch.md), which the env's cost and reward leave out.
 
 use serde::Deserialize;
 
@@ -24,23 +26,37 @@ impl Default for CostGains {
     }
 }
 
-/// Running means of the cost's terms.
+/// Running means of the cost's terms (sums until [`CostTerms::mean`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CostTerms {
     pub throttle_pct: f64,
     pub abs_xdot_mps: f64,
     pub abs_zdot_mps: f64,
     pub abs_pitch_rate_rad_s: f64,
+    /// |pitch increment| the outer loop's WLS allocated (rad, the guidance's `du[1]`): not in
+    /// [`CostTerms::cost`]; the reference implementation's later search weighs it instead of
+    /// the pitch rate.
+    pub abs_pitch_increment_rad: f64,
     pub samples: u64,
 }
 
 impl CostTerms {
+    /// One tick: throttle (%), ground speeds along x and z (m/s), pitch rate (rad/s) and the
+    /// outer loop's commanded pitch increment (rad).
     #[inline]
-    pub fn add(&mut self, throttle_pct: f64, xdot: f64, zdot: f64, pitch_rate: f64) {
+    pub fn add(
+        &mut self,
+        throttle_pct: f64,
+        xdot: f64,
+        zdot: f64,
+        pitch_rate: f64,
+        pitch_increment: f64,
+    ) {
         self.throttle_pct += throttle_pct;
         self.abs_xdot_mps += xdot.abs();
         self.abs_zdot_mps += zdot.abs();
         self.abs_pitch_rate_rad_s += pitch_rate.abs();
+        self.abs_pitch_increment_rad += pitch_increment.abs();
         self.samples += 1;
     }
 
@@ -52,16 +68,54 @@ impl CostTerms {
             abs_xdot_mps: self.abs_xdot_mps / n,
             abs_zdot_mps: self.abs_zdot_mps / n,
             abs_pitch_rate_rad_s: self.abs_pitch_rate_rad_s / n,
+            abs_pitch_increment_rad: self.abs_pitch_increment_rad / n,
             samples: self.samples,
         }
     }
 
-    /// Cost of the mean terms.
+    /// Cost of the mean terms (paper eq. 6: the pitch rate, not the pitch increment).
     pub fn cost(&self, k: &CostGains) -> f64 {
         let m = self.mean();
         k.k1_per_pct * m.throttle_pct
             + k.k2_s_per_m * m.abs_xdot_mps
             + k.k3_s_per_m * m.abs_zdot_mps
             + k.k4_s_per_rad * m.abs_pitch_rate_rad_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each term's mean is the mean of the magnitudes added; the pitch increment stays out of
+    /// the cost.
+    #[test]
+    fn the_means_are_those_of_what_was_added_and_the_pitch_increment_is_not_in_the_cost() {
+        let mut t = CostTerms::default();
+        assert_eq!(t.mean().abs_pitch_increment_rad, 0.0);
+        let ticks = [
+            (20.0, 0.1, -0.2, 0.3, -0.02),
+            (10.0, -0.3, 0.4, -0.1, 0.06),
+            (0.0, 0.2, 0.0, 0.2, -0.01),
+        ];
+        for (thr, xdot, zdot, q, dtheta) in ticks {
+            t.add(thr, xdot, zdot, q, dtheta);
+        }
+        let m = t.mean();
+        assert_eq!(m.samples, 3);
+        assert!((m.abs_pitch_increment_rad - 0.09 / 3.0).abs() < 1e-15);
+        assert!((m.abs_pitch_rate_rad_s - 0.6 / 3.0).abs() < 1e-15);
+        assert!((m.throttle_pct - 10.0).abs() < 1e-12);
+        assert!((m.abs_xdot_mps - 0.2).abs() < 1e-15 && (m.abs_zdot_mps - 0.2).abs() < 1e-15);
+        let k = CostGains {
+            k1_per_pct: 9.6,
+            k2_s_per_m: 1.6,
+            k3_s_per_m: 1.0,
+            k4_s_per_rad: 10.0,
+        };
+        let mut without = t;
+        without.abs_pitch_increment_rad = 0.0;
+        assert_eq!(t.cost(&k), without.cost(&k));
+        assert!((t.cost(&k) - (96.0 + 0.32 + 0.2 + 2.0)).abs() < 1e-12);
     }
 }

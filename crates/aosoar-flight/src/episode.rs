@@ -15,7 +15,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Arc;
 
 /// Length of [`Episode::observation`].
-pub const OBSERVATION_LEN: usize = 21;
+pub const OBSERVATION_LEN: usize = 22;
 
 /// The values of a decision's `info` (a single env's dict, a vector env's arrays), in order: each
 /// name with its number of entries. Units: cost terms as in [`CostTerms`], position and setpoint
@@ -364,7 +364,9 @@ impl Episode {
     /// What the aircraft itself knows, as f32: motion-capture position (3, m), velocity estimate
     /// (3, m/s), roll/pitch/yaw estimate (3, rad), gyro rates (3, rad/s), airspeed (m/s), the last
     /// throttle command (%), the last decision's mean cost terms (throttle %, |xdot|, |zdot|, |q|),
-    /// the current setpoint (3, m). Never the wind.
+    /// the current setpoint (3, m), and the last decision's mean |pitch increment| of the outer
+    /// loop's WLS (rad; appended last, so that the entries before it keep their places). Never
+    /// the wind.
     pub fn observation(&self) -> [f32; OBSERVATION_LEN] {
         let ap = self.flight.autopilot();
         let e = ap.estimate();
@@ -394,6 +396,7 @@ impl Episode {
             sp[0],
             sp[1],
             sp[2],
+            t.abs_pitch_increment_rad,
         ];
         v.map(|x| x as f32)
     }
@@ -471,6 +474,25 @@ mod tests {
         assert!((e.flight().setpoint()[2] - (plane + clearance)).abs() < 1e-12);
         e.step(ahead, z0 - 1.0).unwrap();
         assert!((e.flight().setpoint()[2] - e.floor_z(ahead).max(z0)).abs() < 1e-12);
+    }
+
+    /// The observation's last entry is the decision's mean |pitch increment|: 0 after reset,
+    /// then finite and > 0, the window's mean.
+    #[test]
+    fn the_last_observation_entry_is_the_decisions_mean_pitch_increment() {
+        let (p, w) = parts();
+        let task = Task::load("default").unwrap();
+        let mut e = Episode::new(&task, p, ControllerConfig::default_config(), w, 3, true).unwrap();
+        assert_eq!(e.observation()[OBSERVATION_LEN - 1], 0.0);
+        let sp = e.flight().setpoint();
+        let d = e.step(sp[0] + 0.3, sp[2] - 0.3).unwrap();
+        let o = e.observation();
+        let m = d.terms.abs_pitch_increment_rad;
+        assert!(m.is_finite() && m > 0.0 && m < 1.0, "{m}");
+        assert_eq!(o[OBSERVATION_LEN - 1], m as f32);
+        assert_eq!(e.flight().window().mean().abs_pitch_increment_rad, m);
+        // The setpoint keeps its place before it.
+        assert_eq!(o[OBSERVATION_LEN - 4], e.flight().setpoint()[0] as f32);
     }
 
     #[test]

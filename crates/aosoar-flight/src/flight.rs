@@ -309,8 +309,11 @@ impl Flight {
         self.ended = self.plant.step(&actuator_command(&c));
         let v = self.autopilot.estimate().velocity_t;
         let throttle_pct = 100.0 * c.throttle;
-        self.window.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
-        self.total.add(throttle_pct, v.x, v.z, m.gyro_rad_s[1]);
+        let dtheta = self.autopilot.diagnostics().reference.pitch_increment_rad;
+        self.window
+            .add(throttle_pct, v.x, v.z, m.gyro_rad_s[1], dtheta);
+        self.total
+            .add(throttle_pct, v.x, v.z, m.gyro_rad_s[1], dtheta);
         Ok(self.ended)
     }
 

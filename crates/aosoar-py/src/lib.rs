@@ -493,6 +493,7 @@ fn fly<'py>(
     cost.set_item("abs_xdot", t.abs_xdot_mps)?;
     cost.set_item("abs_zdot", t.abs_zdot_mps)?;
     cost.set_item("abs_pitch_rate", t.abs_pitch_rate_rad_s)?;
+    cost.set_item("abs_pitch_increment", t.abs_pitch_increment_rad)?;
     d.set_item("mean_cost_terms", cost)?;
     d.set_item("end", end.map(|e| e.reason()))?;
     Ok(d)
@@ -866,7 +867,7 @@ impl VecEnvCore {
         Ok(Self { batch })
     }
 
-    /// Reset all envs into `obs` (n x 21, float32): env i with seed + i, or without a seed each
+    /// Reset all envs into `obs` (n x OBSERVATION_LEN, float32): env i with seed + i, or without a seed each
     /// with the next seed of its own stream.
     fn reset(
         &mut self,
@@ -1024,5 +1025,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The numbers of an env's `info`, in order: (name, entries), as the vector envs' rows hold them.
     m.add("INFO_FIELDS", aosoar_flight::INFO_FIELDS.to_vec())?;
+    // The length of an observation (`aosoar_env.env.OBSERVATION_NAMES` names its entries).
+    m.add("OBSERVATION_LEN", aosoar_flight::OBSERVATION_LEN)?;
     Ok(())
 }
