@@ -11,7 +11,8 @@ start).
 Actions (clipped to the action space; NaN or inf raises ``ValueError`` and changes nothing):
 
 * ``action_mode="delta"`` (default): ``Box(-1, 1, (2,))`` moves the setpoint along x (into the
-  wind) and z by up to ``max_step_m`` (0.3 m, AOSearch's largest step) each;
+  wind) and z by up to ``max_step_m`` each (0.5 m in the built-in tasks: the reference
+  implementation's AOSearch's largest step; the paper's Algorithm 1 steps at most 0.3 m);
 * ``action_mode="absolute"``: a ``Box`` of setpoints ``(x - x_edge, z - z_edge)`` in metres over
   the task's search region, relative to the ramp's top edge (which moves with the slope).
 

@@ -15,7 +15,7 @@ implementation does (it forgets the last cost while it stays), that first step g
 direction, since the move before the stay says nothing about what changed. Its random choices
 come from the seed it is given. It is a policy with stable-baselines3's ``predict`` signature, for
 the env's default ``action_mode="delta"``: the action is the step divided by the env's largest
-step (``max_step_m``, 0.3 m).
+step (``max_step_m``, 0.5 m in the built-in tasks).
 """
 
 from __future__ import annotations
@@ -153,7 +153,7 @@ class AOSearch:
         self,
         seed: int = 0,
         *,
-        max_step_m: float = 0.3,
+        max_step_m: float = 0.5,
         gains: tuple[float, float, float, float] | None = None,
         config: AOSearchConfig | None = None,
     ):

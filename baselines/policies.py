@@ -5,7 +5,10 @@
 * ``"hold"``: hold the start (the standby position): action 0 (delta mode);
 * ``"random"``: uniform random actions from the env's action space, seeded;
 * ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`);
-* ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``;
+* ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
+  (trained on the 21-entry observation with 0.3 m delta steps: it reads the first 21 entries of
+  today's 22 and its actions are rescaled to the moves it learned, in an env whose
+  ``max_step_m`` is 0.5 m; retrain it for the new entry and step);
 * a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
   a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
   observation statistics saved beside it (loaded with it; refused if they are missing while the
@@ -52,19 +55,38 @@ class RandomActions:
         return a.astype(np.float32), None
 
 
+# What a model whose training record does not say (``max_step_m``) was trained with: the delta
+# action's largest move of every built-in task until it was raised to the reference search's
+# 0.5 m (the models in baselines/trained/ were trained at 0.3 m).
+TRAINED_MAX_STEP_M = 0.3
+
+
 class Trained:
     """A stable-baselines3 model, with the observation normalisation it was trained with
-    (``<model>_vecnormalize.pkl`` beside the ``.zip``, written by :mod:`baselines.train`)."""
+    (``<model>_vecnormalize.pkl`` beside the ``.zip``, written by :mod:`baselines.train`).
 
-    def __init__(self, model, normalizer=None):
+    ``obs_len``: feed the model only the observation's first ``obs_len`` entries (a model
+    trained before entries were appended to the observation; None: all). ``action_scale``: its
+    actions times this (a delta-action model trained with another ``max_step_m``: its moves
+    stay the ones it learned). :func:`make_policy` sets both for the env it is made for."""
+
+    def __init__(self, model, normalizer=None, record: dict | None = None):
         self.model = model
         self.normalizer = normalizer
+        self.record = record
+        self.obs_len: int | None = None
+        self.action_scale = 1.0
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float32)
+        if self.obs_len is not None:
+            obs = obs[..., : self.obs_len]
         if self.normalizer is not None:
             obs = self.normalizer.normalize_obs(obs)
-        return self.model.predict(obs, state, episode_start, deterministic)
+        action, state = self.model.predict(obs, state, episode_start, deterministic)
+        if self.action_scale != 1.0:
+            action = (np.asarray(action) * self.action_scale).astype(np.float32)
+        return action, state
 
 
 def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
@@ -72,11 +94,11 @@ def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
     given, from the file name)."""
     import pickle
 
-    from stable_baselines3 import PPO, SAC
-
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise ValueError(f"policy: no such file {path!r} (train one: python -m baselines.train)")
+    from stable_baselines3 import PPO, SAC
+
     name = (algo or os.path.basename(path)).lower()
     if "sac" in name:
         model = SAC.load(path, device="cpu")
@@ -92,7 +114,31 @@ def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
         with open(stats, "rb") as f:
             normalizer = pickle.load(f)
         normalizer.training = False
-    return Trained(model, normalizer)
+    return Trained(model, normalizer, _record(path))
+
+
+def _record_paths(path: str) -> list[str]:
+    """Where the training run's record of the model at ``path`` may be: ``<stem>.json`` beside a
+    final model, ``../<prefix>.json`` for SB3's checkpoint
+    ``checkpoints/<prefix>_<N>_steps.zip``."""
+    if not path.endswith(".zip"):
+        return []
+    stem = path[: -len(".zip")]
+    out = [stem + ".json"]
+    checkpoint = re.fullmatch(r"(.*)_(\d+)_steps", stem)
+    if checkpoint:
+        prefix = os.path.basename(checkpoint[1])
+        out.append(os.path.join(os.path.dirname(os.path.dirname(path)), prefix + ".json"))
+    return out
+
+
+def _record(path: str) -> dict | None:
+    """The training run's record of the model at ``path``, if there is one."""
+    for record in _record_paths(path):
+        if os.path.isfile(record):
+            with open(record) as f:
+                return json.load(f)
+    return None
 
 
 def _normalizer_path(path: str) -> str | None:
@@ -147,18 +193,48 @@ def _single_spaces(env):
     )
 
 
+def _observation_prefix(trained, env_space) -> int | None:
+    """The length of the trained observation if it is the first entries of the env's (entries
+    are appended at the end, never moved: a model trained on the 21-entry observation reads
+    today's first 21), else None."""
+    from gymnasium import spaces
+
+    if not (isinstance(trained, spaces.Box) and isinstance(env_space, spaces.Box)):
+        return None
+    if len(trained.shape) != 1 or len(env_space.shape) != 1 or trained.dtype != env_space.dtype:
+        return None
+    n = trained.shape[0]
+    if n >= env_space.shape[0]:
+        return None
+    same = np.array_equal(trained.low, env_space.low[:n]) and np.array_equal(
+        trained.high, env_space.high[:n]
+    )
+    return n if same else None
+
+
 def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
     """A trained model only runs in an env of the spaces it was trained in (as SB3's
-    ``check_for_correct_spaces``): an absolute-action env would read its moves as places."""
+    ``check_for_correct_spaces``): an absolute-action env would read its moves as places. Two
+    changes of the env since a model was trained are bridged, so that it acts as it learned:
+    an observation that has gained entries at its end (the model reads its first ones), and a
+    delta action's ``max_step_m`` (the record's, else :data:`TRAINED_MAX_STEP_M`) that the env
+    has changed (its actions are rescaled to the same moves)."""
     if env is None:
         return policy
     obs_space, act_space = _single_spaces(env)
     m = policy.model
-    if m.observation_space != obs_space or m.action_space != act_space:
+    prefix = None
+    if m.observation_space != obs_space:
+        prefix = _observation_prefix(m.observation_space, obs_space)
+    if (m.observation_space != obs_space and prefix is None) or m.action_space != act_space:
         raise ValueError(
             f"policy {spec!r} was trained with observations {m.observation_space} and actions "
             f"{m.action_space}; this env has {obs_space} and {act_space}"
         )
+    policy.obs_len = prefix
+    if _env_setting(env, "action_mode") == "delta":
+        trained_step = float((policy.record or {}).get("max_step_m", TRAINED_MAX_STEP_M))
+        policy.action_scale = trained_step / float(_env_setting(env, "max_step_m"))
     return policy
 
 

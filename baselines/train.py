@@ -5,8 +5,9 @@
 
 Writes into ``--out`` (default ``baselines/trained``): ``<algo>_<task>.zip`` (the model),
 ``<algo>_<task>_vecnormalize.pkl`` (observation statistics, when the config normalises),
-``<algo>_<task>.json`` (the command, seed, decisions and wall time that produced it), checkpoints
-under ``checkpoints/`` and TensorBoard logs under ``tensorboard/`` (``tensorboard --logdir``).
+``<algo>_<task>.json`` (the command, seed, decisions, wall time and the env's ``max_step_m``
+that produced it), checkpoints under ``checkpoints/`` and TensorBoard logs under
+``tensorboard/`` (``tensorboard --logdir``).
 A progress bar shows the decisions done. ``<task>`` is a task path's file stem. An
 ``env_config`` key in the TOML names the env's configuration folder (a copy of ``configs/`` with
 an aircraft, tunnel or wind of your own; relative to the TOML); unknown keys are an error.
@@ -76,7 +77,8 @@ def train(
     # The Rust batch uses both cores while the learner waits; one torch thread avoids contention.
     torch.set_num_threads(1)
     os.makedirs(out, exist_ok=True)
-    venv = VecMonitor(AOSoarSB3VecEnv(int(cfg["num_envs"]), task, config=cfg.get("env_config")))
+    base = AOSoarSB3VecEnv(int(cfg["num_envs"]), task, config=cfg.get("env_config"))
+    venv = VecMonitor(base)
     norm_obs, norm_reward = cfg.get("normalize_obs", False), cfg.get("normalize_reward", False)
     if norm_obs or norm_reward:
         venv = VecNormalize(
@@ -119,6 +121,9 @@ def train(
         "command": "python -m baselines.train " + shlex.join(sys.argv[1:]),
         "config": cfg,
         "model": os.path.basename(model_path),
+        # The delta action's largest move it learned with (baselines.policies rescales its
+        # actions in an env whose max_step_m differs).
+        "max_step_m": base.max_step_m,
     }
     if isinstance(venv, VecNormalize):
         stats = os.path.join(out, f"{name}_vecnormalize.pkl")

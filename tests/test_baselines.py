@@ -90,7 +90,8 @@ def test_random_choices_come_from_the_seed_and_each_env_of_a_batch_has_its_own_s
     a, _ = s.predict(batch, episode_start=np.array([True, True]))
     assert a.shape == (2, 2) and np.all(a == 0.0)
     a, _ = s.predict(np.stack([obs_with_cost(200.0), obs_with_cost(10.0)]))
-    assert np.abs(a[0]).max() == pytest.approx(1.0) and np.all(a[1] == 0.0)
+    # A 0.3 m step (cost >= 3 thr) in units of the env's largest move.
+    assert np.abs(a[0]).max() == pytest.approx(0.3 / s.max_step_m) and np.all(a[1] == 0.0)
 
 
 def test_aosearch_weighs_the_cost_with_the_envs_gains(tmp_path):
@@ -134,6 +135,15 @@ def test_make_policy_names_and_errors():
         with pytest.raises(ValueError, match="action_mode='delta'"):
             make_policy(name, absolute)
     make_policy("random", absolute)
+    # Gymnasium's vector envs over single envs (their settings through get_attr).
+    sync = gym.make_vec("AOSoar-v0", 2, vectorization_mode="sync", task="no_ramp")
+    for name in ("hold", "aosearch"):
+        make_policy(name, sync)
+    sync.close()
+    with pytest.raises(ValueError, match="no such file"):
+        make_policy("/nonexistent/ppo.zip", env)
+    # The rest loads stable-baselines3 (and torch).
+    pytest.importorskip("stable_baselines3")
     # A trained model runs only in the spaces it was trained in.
     with pytest.raises(ValueError, match="was trained with observations"):
         make_policy("ppo", absolute)
@@ -141,18 +151,56 @@ def test_make_policy_names_and_errors():
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     dummy = DummyVecEnv([lambda: gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)])
-    assert make_policy("aosearch", dummy).max_step_m == 0.3
-    # And Gymnasium's vector envs over single envs (their settings through get_attr).
-    sync = gym.make_vec("AOSoar-v0", 2, vectorization_mode="sync", task="no_ramp")
-    for name in ("hold", "aosearch"):
-        make_policy(name, sync)
-    sync.close()
-    with pytest.raises(ValueError, match="no such file"):
-        make_policy("/nonexistent/ppo.zip", env)
+    assert make_policy("aosearch", dummy).max_step_m == 0.5
+
+
+def test_a_model_trained_on_the_shorter_observation_and_smaller_step_acts_as_it_learned():
+    """A model trained on the 21-entry observation with 0.3 m delta steps (the kept models)
+    reads the first 21 entries of today's and moves as far as it learned to; a record's
+    max_step_m says what it was trained with; other spaces are refused."""
+    import gymnasium as gym
+    from gymnasium import spaces
+
+    import aosoar_env  # noqa: F401
+    from baselines.policies import Trained, _check_model_fits
+
+    class Model:  # the part of an SB3 model the policy uses
+        def __init__(self, n_obs, action_space):
+            self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+            self.action_space = action_space
+            self.seen = None
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            self.seen = obs
+            return np.array([1.0, -0.5], np.float32), state
+
+    env = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)
+    assert env.unwrapped.max_step_m == 0.5
+    obs, _ = env.reset(seed=0)
+    old = _check_model_fits(Trained(Model(21, env.action_space)), env, "old")
+    action, _ = old.predict(obs)
+    np.testing.assert_array_equal(old.model.seen, obs[:21])
+    np.testing.assert_allclose(action * 0.5, [0.3, -0.15], rtol=1e-6)  # 0.3 m moves as trained
+    assert env.action_space.contains(action)
+    recorded = Trained(Model(22, env.action_space), record={"max_step_m": 0.5})
+    recorded = _check_model_fits(recorded, env, "new")
+    action, _ = recorded.predict(obs)
+    np.testing.assert_array_equal(recorded.model.seen, obs)
+    np.testing.assert_array_equal(action, [1.0, -0.5])
+    # Absolute actions are places: never rescaled.
+    absolute = gym.make("AOSoar-v0", task="no_ramp", action_mode="absolute")
+    places = _check_model_fits(Trained(Model(21, absolute.action_space)), absolute, "abs")
+    assert places.action_scale == 1.0 and places.obs_len == 21
+    # An observation that is not a prefix of the env's, or other actions, are refused.
+    for model in (Model(23, env.action_space), Model(21, absolute.action_space)):
+        with pytest.raises(ValueError, match="was trained with observations"):
+            _check_model_fits(Trained(model), env, "bad")
 
 
 def test_a_trained_model_or_checkpoint_loads_with_its_observation_statistics(tmp_path):
     import shutil
+
+    pytest.importorskip("stable_baselines3")
 
     from baselines.policies import TRAINED, load_sb3
 

@@ -420,10 +420,11 @@ mod tests {
             let mut e =
                 Episode::new(&task, plant.clone(), c, wind.clone(), 10 + i as u64, true).unwrap();
             let sp = e.flight().setpoint();
+            let step = task.search_region.max_step_m;
             let d = e
                 .step(
-                    sp[0] + actions[2 * i] * 0.3,
-                    sp[2] + actions[2 * i + 1] * 0.3,
+                    sp[0] + actions[2 * i] * step,
+                    sp[2] + actions[2 * i + 1] * step,
                 )
                 .unwrap();
             assert_eq!(d.reward, r[i]);
