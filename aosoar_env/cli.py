@@ -6,7 +6,7 @@
     aosoar fly --policy aosearch --per tick --every 10 --format parquet --out out/aosearch
     aosoar map --wind-speed 8.5 --slope-deg 23.2 --out out       # the excess-updraft map
     aosoar bench                                                 # env throughput
-    aosoar bench --policies hold aosearch --task default         # baselines.benchmark
+    aosoar bench --policies aosearch aosearch_ref --task default # baselines.benchmark
 
 (``python -m aosoar_env.cli ...`` does the same before the ``aosoar`` script is installed.)
 """
@@ -158,7 +158,8 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument(
         "--policy",
         default="hold",
-        help="hold, random, aosearch, ppo, sac or a stable-baselines3 PATH.zip (default: hold)",
+        help="hold, random, aosearch, aosearch_ref (the reference code's AOSearch variant), ppo,"
+        " sac or a stable-baselines3 PATH.zip (default: hold)",
     )
     f.add_argument("--seed", type=int, default=0, help="episode and policy seed (default: 0)")
     f.add_argument("--per", choices=("decision", "tick"), default="decision", help="log rows")

@@ -2,6 +2,12 @@
 
     python -m baselines.benchmark                                   # everything, seeds 1000-1009
     python -m baselines.benchmark --policy aosearch --task wind_sweep --seeds 0-2 --out out/bench
+    python -m baselines.benchmark --policy aosearch aosearch_ref --task default --seeds 1000
+
+The policies (``--policy``; default all of them): ``aosearch`` (the paper's Algorithm 1, or the
+variant ``configs/aosearch.toml`` selects), ``aosearch_ref`` (the reference implementation's later
+AOSearch variant, docs/aosearch.md), ``ppo``, ``sac`` (the trained models; they need
+stable-baselines3), ``random``, ``hold``, or a stable-baselines3 ``.zip``.
 
 Each episode is one single ``AOSoar-v0`` env (``--jobs`` processes run episodes in parallel) flown
 by a policy from :func:`baselines.policies.make_policy`, seeded with the episode's seed. Per
@@ -12,8 +18,10 @@ episode (one row of ``results.csv``):
 * ``time_to_soaring_s``: from the search start (the episode's start, at the standby position) to
   the first zero-throttle soaring: mean throttle below 1 % for at least 10 s;
 * ``time_to_threshold_s`` and ``threshold_throttle_pct``: from the search start to the end of the
-  first decision whose cost is under AOSearch's threshold (``configs/aosearch.toml``: 43), where
-  AOSearch stops searching, and that decision's mean throttle;
+  first decision whose cost is under AOSearch's threshold (``configs/aosearch.toml``: 43; for
+  ``aosearch_ref`` its variant's, 50), where AOSearch stops searching, and that decision's mean
+  throttle (the env's cost, with the pitch rate, for every policy: the reference variant weighs
+  the pitch increment instead, so its own cost can fall on the other side of its threshold);
 * ``soaring_fraction``: the share of time in decisions with mean throttle below 1 %;
 * ``soaring_onsets``: how many stretches of zero-throttle soaring (at least 10 s each) it flew,
   i.e. how often it started soaring again after not soaring (throttle flickering around 1 % at
@@ -50,7 +58,7 @@ import time
 
 import numpy as np
 
-POLICIES = ("aosearch", "ppo", "sac", "random", "hold")
+POLICIES = ("aosearch", "aosearch_ref", "ppo", "sac", "random", "hold")
 TASKS = ("default", "wind_sweep", "slope_sweep")
 SOARED_PCT = 1.0  # issue #5: zero-throttle soaring is mean throttle < 1 % (logs without the
 # env's own ``soared`` column; the env flags it with its task's ``soared_throttle_pct``, 1 %) ...
@@ -164,13 +172,20 @@ def fly_episode(
 
 
 @functools.cache
-def _aosearch(config: str | None = None) -> tuple[float, float]:
+def _aosearch(config: str | None = None, variant: str | None = None) -> tuple[float, float]:
     """AOSearch's threshold and its smallest step (m), from ``config``'s ``aosearch.toml`` if
-    it has one."""
+    it has one: those of ``variant``, by default the one the file selects."""
     from baselines.aosearch import AOSearchConfig
 
-    c = AOSearchConfig.for_folder(config)
+    c = AOSearchConfig.for_folder(config, variant)
     return c.threshold, min(c.step_m)
+
+
+def _variant_of(policy: str | None) -> str | None:
+    """The AOSearch variant whose threshold a policy's metrics use (None: the file's)."""
+    from baselines.policies import AOSEARCH_VARIANTS
+
+    return AOSEARCH_VARIANTS.get(policy)
 
 
 # A change of conditions, for ``new_spots``: the rounding of the equilibria's cache.
@@ -211,16 +226,21 @@ def new_spots(log: dict, stretches: list[tuple[int, int]], min_move_m: float) ->
 
 
 def episode_metrics(
-    log: dict, termination: str | None, task: str | None = None, config: str | None = None
+    log: dict,
+    termination: str | None,
+    task: str | None = None,
+    config: str | None = None,
+    policy: str | None = None,
 ) -> dict:
     """The benchmark's per-episode metrics from a per-decision log (see the module's doc);
     ``task`` bounds the equilibria to its search region; ``config`` is the configuration folder
-    the episode was flown in (its equilibria, its AOSearch threshold)."""
+    the episode was flown in (its equilibria, its AOSearch threshold); ``policy`` the policy
+    that flew it (``aosearch_ref``: its variant's threshold)."""
     t = log["time"]
     dt = np.diff(np.concatenate([[0.0], t]))
     throttle = log["throttle_pct"]
     soaring = np.asarray(log["soared"], bool) if "soared" in log else throttle < SOARED_PCT
-    threshold, min_step_m = _aosearch(config)
+    threshold, min_step_m = _aosearch(config, _variant_of(policy))
     stretches = soaring_stretches(t, soaring)
     start_soar = stretches[0][0] if stretches else None
     region = task_region(task, config) if task is not None else None
@@ -271,7 +291,7 @@ def _run(job: tuple[str, str, int, str | None]) -> dict:
     policy, task, seed, config = job
     ep = fly_episode(policy, task, seed, _WORKER_CACHE, config)
     row = {"policy": policy, "task": task, "seed": seed}
-    row.update(episode_metrics(ep["log"], ep["termination"], task, config))
+    row.update(episode_metrics(ep["log"], ep["termination"], task, config, policy))
     return {"row": row, "log": ep["log"]}
 
 
@@ -357,37 +377,43 @@ def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
     def of(policy, task):
         return [r for r in rows if r["policy"] == policy and r["task"] == task]
 
-    for task in ("wind_sweep", "slope_sweep"):
-        rs = of("aosearch", task)
-        if not rs:
-            out.append((f"AOSearch on {task}", "not run", None))
-            continue
-        soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
-        out.append(
-            (f"AOSearch reaches zero-throttle soaring on {task}", f"{len(soared)}/{len(rs)} seeds",
-             len(soared) == len(rs))
-        )  # fmt: skip
-        thr = [r["soaring_throttle_pct"] for r in soared]
-        out.append(
-            (f"{task}: mean throttle while soaring <= 1 % (paper 0.25 %)",
-             f"mean {np.mean(thr):.2f} %, worst seed {np.max(thr):.2f} % (seeds that soared)"
-             if thr else "-",
-             bool(thr) and float(np.max(thr)) <= 1.0)
-        )  # fmt: skip
-        tts = [r["time_to_soaring_s"] for r in soared]
-        out.append(
-            (f"{task}: time to soaring <= 400 s (paper {185 if task == 'wind_sweep' else 132} s)",
-             f"median {np.median(tts):.0f} s, max {np.max(tts):.0f} s" if tts else "-",
-             bool(tts) and len(tts) == len(rs) and float(np.max(tts)) <= 400.0)
-        )  # fmt: skip
-        again = sum(r["new_spots"] >= 1 for r in rs)
-        out.append(
-            (f"{task}: searches again and finds a new spot after the conditions change (soars "
-             f"again >= 0.05 m from the last spot)",
-             f"{again}/{len(rs)} seeds", again == len(rs))
-        )  # fmt: skip
-        crashes = sum(r["crashed"] for r in rs)
-        out.append((f"{task}: no crashes", f"{crashes} crashes in {len(rs)} seeds", crashes == 0))
+    # The reference variant's rows are evaluated too, when it was run.
+    searches = (("aosearch", "AOSearch", ""), ("aosearch_ref", "AOSearch's reference variant",
+                                               "aosearch_ref, "))  # fmt: skip
+    for policy, name, prefix in searches:
+        for task in ("wind_sweep", "slope_sweep"):
+            rs = of(policy, task)
+            if not rs:
+                if policy == "aosearch":
+                    out.append((f"{name} on {task}", "not run", None))
+                continue
+            at = prefix + task
+            soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
+            out.append(
+                (f"{name} reaches zero-throttle soaring on {task}",
+                 f"{len(soared)}/{len(rs)} seeds", len(soared) == len(rs))
+            )  # fmt: skip
+            thr = [r["soaring_throttle_pct"] for r in soared]
+            out.append(
+                (f"{at}: mean throttle while soaring <= 1 % (paper 0.25 %)",
+                 f"mean {np.mean(thr):.2f} %, worst seed {np.max(thr):.2f} % (seeds that soared)"
+                 if thr else "-",
+                 bool(thr) and float(np.max(thr)) <= 1.0)
+            )  # fmt: skip
+            tts = [r["time_to_soaring_s"] for r in soared]
+            out.append(
+                (f"{at}: time to soaring <= 400 s (paper {185 if task == 'wind_sweep' else 132} s)",
+                 f"median {np.median(tts):.0f} s, max {np.max(tts):.0f} s" if tts else "-",
+                 bool(tts) and len(tts) == len(rs) and float(np.max(tts)) <= 400.0)
+            )  # fmt: skip
+            again = sum(r["new_spots"] >= 1 for r in rs)
+            out.append(
+                (f"{at}: searches again and finds a new spot after the conditions change (soars "
+                 f"again >= 0.05 m from the last spot)",
+                 f"{again}/{len(rs)} seeds", again == len(rs))
+            )  # fmt: skip
+            crashes = sum(r["crashed"] for r in rs)
+            out.append((f"{at}: no crashes", f"{crashes} crashes in {len(rs)} seeds", crashes == 0))
     base = of("aosearch", "default")
     for agent in ("ppo", "sac"):
         rs = of(agent, "default")

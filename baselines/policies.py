@@ -4,7 +4,9 @@
 
 * ``"hold"``: hold the start (the standby position): action 0 (delta mode);
 * ``"random"``: uniform random actions from the env's action space, seeded;
-* ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`);
+* ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`; the variant
+  ``configs/aosearch.toml``'s ``variant`` selects, the paper's Algorithm 1 unless changed);
+* ``"aosearch_ref"``: the reference implementation's later variant of it (its ``[reference]``);
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
   (trained on the 21-entry observation with 0.3 m delta steps: it reads the first 21 entries of
   today's 22 and its actions are rescaled to the moves it learned, in an env whose
@@ -29,7 +31,9 @@ import numpy as np
 from .aosearch import AOSearch, AOSearchConfig
 
 TRAINED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
-NAMES = ("hold", "random", "aosearch", "ppo", "sac")
+NAMES = ("hold", "random", "aosearch", "aosearch_ref", "ppo", "sac")
+# The AOSearch policies and the variant each flies (None: the one aosearch.toml selects).
+AOSEARCH_VARIANTS = {"aosearch": None, "aosearch_ref": "reference"}
 
 
 class Hold:
@@ -256,15 +260,16 @@ def make_policy(spec: str, env=None, *, seed: int = 0):
         if env is None:
             raise ValueError("policy 'random' needs the env (for its action space)")
         return RandomActions(_single_spaces(env)[1], seed)
-    if spec == "aosearch":
+    if spec in AOSEARCH_VARIANTS:
         _needs_delta_actions(spec, env)
+        variant = AOSEARCH_VARIANTS[spec]
         if env is None:
-            return AOSearch(seed)
+            return AOSearch(seed, config=AOSearchConfig.load(variant=variant))
         return AOSearch(
             seed,
             max_step_m=float(_env_setting(env, "max_step_m")),
             gains=_env_setting(env, "cost_gains"),
-            config=AOSearchConfig.for_folder(_env_setting(env, "config")),
+            config=AOSearchConfig.for_folder(_env_setting(env, "config"), variant),
         )
     if spec in ("ppo", "sac"):
         return _check_model_fits(

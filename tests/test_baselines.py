@@ -12,11 +12,12 @@ from hypothesis import strategies as st
 from aosoar_env import physics
 from aosoar_env.env import OBSERVATION_NAMES, task_cost_gains
 from baselines import benchmark
-from baselines.aosearch import DIRECTIONS, AOSearch, AOSearchConfig
+from baselines.aosearch import DIRECTIONS, DIRECTIONS_8, AOSearch, AOSearchConfig
 from baselines.policies import make_policy
 
 REPO_CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 CFG = AOSearchConfig.load()
+REF = AOSearchConfig.load(variant="reference")
 GAINS = task_cost_gains()
 THROTTLE = OBSERVATION_NAMES.index("mean_throttle_pct")
 
@@ -94,6 +95,160 @@ def test_random_choices_come_from_the_seed_and_each_env_of_a_batch_has_its_own_s
     assert np.abs(a[0]).max() == pytest.approx(0.3 / s.max_step_m) and np.all(a[1] == 0.0)
 
 
+def ref(seed: int = 0, **changes) -> AOSearch:
+    """The reference variant, its configuration changed by ``changes``."""
+    import dataclasses
+
+    return AOSearch(seed, config=dataclasses.replace(REF, **changes))
+
+
+def is_one_of(move, size, directions) -> bool:
+    return any(np.allclose(move, size * d) for d in directions)
+
+
+def test_the_reference_variant_has_the_reference_codes_numbers_and_paper_is_the_default():
+    assert CFG.variant == "paper" and REF.variant == "reference"
+    assert REF.threshold == 50.0 and REF.cost_since_last_move and not CFG.cost_since_last_move
+    assert [REF.step_size(c) for c in (250, 249.9, 150, 149.9, 75, 74.9, 50)] == [
+        0.5, 0.3, 0.3, 0.1, 0.1, 0.05, 0.05,
+    ]  # fmt: skip
+    # Eight directions: the paper's four and the diagonals, S along x and along z.
+    assert len(REF.directions) == 8 and np.array_equal(REF.directions[:4], DIRECTIONS)
+    assert {tuple(d) for d in DIRECTIONS_8[4:]} == {(1, 1), (1, -1), (-1, 1), (-1, -1)}
+    assert np.array_equal(CFG.directions, DIRECTIONS)
+    # The policies: "aosearch" flies the file's variant (the paper's), "aosearch_ref" the other.
+    assert make_policy("aosearch").config == CFG
+    assert make_policy("aosearch_ref").config == REF
+
+
+def test_the_reference_variant_weighs_the_pitch_increment_not_the_pitch_rate():
+    o = np.zeros(len(OBSERVATION_NAMES), np.float32)
+    o[OBSERVATION_NAMES.index("mean_abs_pitch_rate")] = 2.0
+    o[OBSERVATION_NAMES.index("mean_abs_pitch_increment")] = 0.5
+    o[THROTTLE] = 1.0
+    assert ref().cost(o) == pytest.approx(GAINS[0] * 1.0 + GAINS[3] * 0.5)
+    assert AOSearch().cost(o) == pytest.approx(GAINS[0] * 1.0 + GAINS[3] * 2.0)
+
+
+def test_the_reference_variant_keeps_steps_back_and_picks_any_of_eight_after_a_return():
+    s = ref(seed=3)
+    m = moves(s, [300.0, 200.0, 100.0, 120.0, 90.0])
+    d0 = m[0] / 0.5
+    assert any(np.array_equal(d0, d) for d in DIRECTIONS_8)
+    # Falling cost: the same direction, by the cost: 0.5 m >= 5 thr, 0.3 m >= 3 thr, 0.1 m.
+    np.testing.assert_allclose(m[1], 0.3 * d0)
+    np.testing.assert_allclose(m[2], 0.1 * d0)
+    # Rising: back the opposite way (a diagonal's opposite is the other diagonal) ...
+    np.testing.assert_allclose(m[3], -0.1 * d0)
+    # ... then, falling after the return, a random one of the eight.
+    assert is_one_of(m[4], 0.1, DIRECTIONS_8)
+    after = {tuple(moves(ref(seed), [300.0, 200.0, 100.0, 120.0, 90.0])[4]) for seed in range(40)}
+    assert len(after) > 1
+    # Every one of the eight comes first for some seed; a diagonal moves S along both axes.
+    firsts = {tuple(moves(ref(seed), [300.0])[0] / 0.5) for seed in range(60)}
+    assert firsts == {tuple(d) for d in DIRECTIONS_8}
+    diagonal = next(seed for seed in range(60) if np.all(moves(ref(seed), [300.0])[0] != 0))
+    np.testing.assert_allclose(np.abs(moves(ref(diagonal), [300.0])[0]), [0.5, 0.5])
+
+
+def test_the_reference_variant_compares_the_mean_since_its_last_move():
+    # Stays while the mean since the move is under 50 (40, then 47.5, then 46.7) ...
+    costs = [300.0, 40.0, 55.0, 45.0, 70.0, 45.0]
+    m = moves(ref(0), costs)
+    assert not np.all(m[0] == 0.0)
+    assert all(np.all(x == 0.0) for x in m[1:4])
+    # ... searches again when it reaches 50 (40, 55, 45, 70: 52.5), a 0.05 m step in a random
+    # direction (52.5 < 1.5 thr), and restarts the mean: the next 45 alone is under 50, a stay.
+    assert is_one_of(m[4], 0.05, DIRECTIONS_8) and np.all(m[5] == 0.0)
+    # With each decision's own mean instead (the code's reset at every decision), the 55 moves.
+    m = moves(ref(0, cost_since_last_move=False), costs)
+    assert np.all(m[1] == 0.0) and is_one_of(m[2], 0.05, DIRECTIONS_8) and np.all(m[3] == 0.0)
+    # While it moves, the mean restarts at each move: the step is that of each decision's cost.
+    m = moves(ref(1), [300.0, 260.0, 160.0])
+    np.testing.assert_allclose([np.abs(x).max() for x in m], [0.5, 0.5, 0.3])
+    # After a move the comparison is with the cost that made it: 100 (0.1 m), then 60, lower,
+    # the same direction (0.05 m) ...
+    m = moves(ref(2), [100.0, 60.0])
+    np.testing.assert_allclose(m[1], 0.5 * m[0])
+    # ... and a stay right after reset's measuring step starts the mean there.
+    m = moves(ref(2), [45.0, 54.0, 60.0])
+    assert np.all(m[0] == 0.0) and np.all(m[1] == 0.0)  # 45, then 49.5
+    assert is_one_of(m[2], 0.05, DIRECTIONS_8)  # (45 + 54 + 60) / 3 = 53
+
+
+def test_the_reference_variant_is_seeded_and_needs_the_envs_larger_step():
+    costs = [300.0, 250.0, 150.0, 320.0, 130.0, 40.0, 80.0]
+    assert all(
+        np.array_equal(a, b)
+        for a, b in zip(moves(ref(7), costs), moves(ref(7), costs), strict=True)
+    )
+    assert len({tuple(np.concatenate(moves(ref(seed), costs))) for seed in range(20)}) > 1
+    # Its 0.5 m step does not fit an env moving at most 0.3 m a decision.
+    with pytest.raises(ValueError, match="largest step 0.5 m exceeds"):
+        AOSearch(0, max_step_m=0.3, config=REF)
+
+
+def test_the_variants_settings_are_checked_naming_the_file_and_the_key(tmp_path):
+    good = (REPO_CONFIGS / "aosearch.toml").read_text()
+    ref_steps = "step_m = [0.5, 0.3, 0.1, 0.05]"
+    ref_factors = "cost_over_threshold = [5.0, 3.0, 1.5, 0.0]"
+    cases = [
+        ('variant = "paper"', 'variant = "papers"', "variant: 'papers' must be one of"),
+        ('variant = "paper"', "variant = 1", "variant: 1 must be one of"),
+        ('variant = "paper"', "", "missing: variant"),
+        (ref_steps, "step_m = [0.5, 0.3, 0.1]",
+         r"reference.cost_over_threshold and reference.step_m must be as long as each other"
+         r" \(4 and 3\)"),
+        (ref_factors, "cost_over_threshold = [5.0, 3.0]", "reference.cost_over_threshold and"),
+        (ref_steps, "step_m = [0.5, -0.3, 0.1, 0.05]", "reference.step_m: -0.3 must be"),
+        ("threshold = 50.0", "threshold = 0.0", "reference.threshold: 0.0 must be"),
+        ("cost_since_last_move = true", "cost_since_last_move = 1",
+         "reference.cost_since_last_move: 1 must be true or false"),
+        ("cost_since_last_move = true", "", r"\[reference\] .*missing: cost_since_last_move"),
+        ("threshold = 43.0", "threshold = 43.0\ncost_since_last_move = true",
+         r"\[paper\] .*unknown: cost_since_last_move"),
+        ("[reference]", "[refrence]", "unknown: refrence; missing: reference"),
+    ]  # fmt: skip
+    path = tmp_path / "aosearch.toml"
+    for old, new, message in cases:
+        assert good.count(old) == 1, old
+        path.write_text(good.replace(old, new))
+        with pytest.raises(ValueError, match=message) as e:
+            AOSearchConfig.load(path)
+        assert str(path) in str(e.value), e.value
+    # Both tables are checked whichever the file selects, and whichever is asked for.
+    path.write_text(good.replace(ref_steps, "step_m = [0.5]"))
+    with pytest.raises(ValueError, match="reference.step_m must be"):
+        AOSearchConfig.load(path, variant="paper")
+    path.write_text(good)
+    with pytest.raises(ValueError, match="variant: 'ref' must be one of"):
+        AOSearchConfig.load(path, variant="ref")
+    assert AOSearchConfig.load(path, variant="reference") == REF
+    # A file of the settings before there were variants says what to change.
+    path.write_text("threshold = 43.0\ncost_over_threshold = [3.0]\nstep_m = [0.3]\n")
+    with pytest.raises(ValueError, match=r"per variant now: .* under \[paper\]") as e:
+        AOSearchConfig.load(path)
+    assert str(path) in str(e.value)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    costs=st.lists(st.floats(0.0, 1000.0, allow_nan=False), min_size=1, max_size=40),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_reference_moves_are_a_stay_or_one_of_eight_by_the_running_mean(costs, seed):
+    s = ref(seed)
+    total, n = 0.0, 0
+    for given_cost, move in zip(costs, moves(s, costs), strict=True):
+        total, n = total + s.cost(obs_with_cost(given_cost)), n + 1
+        mean = total / n
+        if mean < REF.threshold:
+            assert np.all(move == 0.0)
+        else:
+            assert is_one_of(move, REF.step_size(mean), DIRECTIONS_8), (mean, move)
+            total, n = 0.0, 0
+
+
 def test_aosearch_weighs_the_cost_with_the_envs_gains(tmp_path):
     import gymnasium as gym
 
@@ -124,20 +279,20 @@ def test_make_policy_names_and_errors():
 
     env = gym.make("AOSoar-v0", task="no_ramp", decision_period_s=1.0)
     obs, _ = env.reset(seed=0)
-    for name in ("hold", "random", "aosearch"):
+    for name in ("hold", "random", "aosearch", "aosearch_ref"):
         a, _ = make_policy(name, env, seed=1).predict(obs)
         assert env.action_space.contains(a)
     with pytest.raises(ValueError, match="aosearch"):
         make_policy("annealing", env)
     # Hold's and AOSearch's actions are moves: an absolute-action env would read them as places.
     absolute = gym.make("AOSoar-v0", task="no_ramp", action_mode="absolute")
-    for name in ("hold", "aosearch"):
+    for name in ("hold", "aosearch", "aosearch_ref"):
         with pytest.raises(ValueError, match="action_mode='delta'"):
             make_policy(name, absolute)
     make_policy("random", absolute)
     # Gymnasium's vector envs over single envs (their settings through get_attr).
     sync = gym.make_vec("AOSoar-v0", 2, vectorization_mode="sync", task="no_ramp")
-    for name in ("hold", "aosearch"):
+    for name in ("hold", "aosearch", "aosearch_ref"):
         make_policy(name, sync)
     sync.close()
     with pytest.raises(ValueError, match="no such file"):
@@ -268,6 +423,35 @@ def test_metrics_of_a_synthetic_log():
     log["soared"] = (t >= 20) & (t <= 30)
     m = benchmark.episode_metrics(log, None)
     assert m["time_to_soaring_s"] == 15.0 and m["soaring_onsets"] == 1
+
+
+def test_the_reference_variants_metrics_use_its_threshold_and_its_targets_are_evaluated():
+    # 5 s decisions of cost 100, then 46 (under the reference's 50, not the paper's 43), then 40.
+    t = np.arange(5.0, 31.0, 5.0)
+    cost = np.array([100.0, 100.0, 46.0, 46.0, 40.0, 40.0])
+    log = {
+        "time": t, "throttle_pct": cost / 9.6, "cost": cost,
+        "x": np.full_like(t, -1.8), "z": np.full_like(t, 1.45),
+        "setpoint_x": np.full_like(t, -1.8), "setpoint_z": np.full_like(t, 1.45),
+        "jet_speed": np.full_like(t, 8.5), "slope_deg": np.full_like(t, 23.2),
+    }  # fmt: skip
+    assert benchmark.episode_metrics(log, None, policy="aosearch")["time_to_threshold_s"] == 25.0
+    assert (
+        benchmark.episode_metrics(log, None, policy="aosearch_ref")["time_to_threshold_s"] == 15.0
+    )
+    assert benchmark.episode_metrics(log, None, policy="ppo")["time_to_threshold_s"] == 25.0
+    assert "aosearch_ref" in benchmark.POLICIES
+    benchmark.check_jobs(["aosearch_ref"], [])
+    # Its rows get the sweep targets too, labelled as its own; not run, it adds none.
+    rows = [
+        {"policy": p, "task": task, "seed": 1, "time_to_soaring_s": 150.0,
+         "soaring_throttle_pct": 0.3, "crashed": 0, "new_spots": 1, "mean_cost": 10.0}
+        for p in ("aosearch", "aosearch_ref") for task in ("wind_sweep", "slope_sweep")
+    ]  # fmt: skip
+    both = benchmark.checks(rows)
+    assert len(both) == 2 * len(benchmark.checks(rows[:2]))
+    assert any(w.startswith("AOSearch's reference variant reaches") for w, _, _ in both)
+    assert any(w.startswith("aosearch_ref, wind_sweep: no crashes") for w, _, _ in both)
 
 
 def test_a_new_spot_needs_a_move_and_a_change_of_conditions():
@@ -419,3 +603,43 @@ def test_aosearch_flown_in_the_env_searches_stays_and_soars(task):
     assert np.isfinite(m["time_to_soaring_s"]), m
     if task == "wind_sweep":
         assert m["soaring_throttle_pct"] <= 1.0, m
+
+
+def test_the_reference_variant_flown_in_the_env_follows_its_rules():
+    """aosearch_ref in the env on `default` (seed 1000, 60 decisions): no crash; each setpoint
+    move a stay exactly when the running mean of its cost since the last move is under 50, else
+    at most that mean's step along each axis (the search region may clip it); it stops."""
+    import gymnasium as gym
+
+    import aosoar_env  # noqa: F401
+
+    env = gym.make("AOSoar-v0", task="default", horizon_s=300.0)
+    policy = make_policy("aosearch_ref", env, seed=1000)
+    sp = [OBSERVATION_NAMES.index(n) for n in ("setpoint_x", "setpoint_z")]
+    obs, _ = env.reset(seed=1000)
+    first, done, total, n, checked, stays = True, False, 0.0, 0, 0, 0
+    while not done:
+        action, _ = policy.predict(obs, episode_start=np.array([first]))
+        before = obs[sp].astype(np.float64)
+        cost = None if first else policy.cost(obs)
+        first = False
+        obs, _, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        assert not terminated, info["termination"]
+        if cost is None:
+            continue
+        total, n = total + cost, n + 1
+        mean = total / n
+        move = obs[sp].astype(np.float64) - before
+        bounds = [REF.threshold * f for f in REF.cost_over_threshold] + [REF.threshold]
+        if all(abs(mean - b) > 1e-4 * b for b in bounds):
+            checked += 1
+            if mean < REF.threshold:
+                stays += 1
+                assert np.all(np.abs(move) < 1e-6), (mean, move)
+            else:
+                assert np.abs(move).max() <= REF.step_size(mean) + 1e-6, (mean, move)
+        if mean >= REF.threshold:
+            total, n = 0.0, 0
+    env.close()
+    assert checked > 50 and stays > 0

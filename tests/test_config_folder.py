@@ -46,8 +46,16 @@ def test_a_folders_tasks_and_aosearch_settings_are_the_ones_flown(folder):
     assert task_cost_gains("wind_sweep", folder) == task_cost_gains("wind_sweep")
     assert make_policy("aosearch", env).config.threshold == 21.5
     assert make_policy("aosearch", gym.make("AOSoar-v0")).config.threshold == 43.0
+    # The reference variant's numbers come from the folder's file too.
+    edit(folder / "aosearch.toml", "threshold = 50.0", "threshold = 25.0")
+    assert make_policy("aosearch_ref", env).config.threshold == 25.0
+    # And its variant key chooses what "aosearch" flies.
+    edit(folder / "aosearch.toml", 'variant = "paper"', 'variant = "reference"')
+    assert make_policy("aosearch", env).config.variant == "reference"
+    edit(folder / "aosearch.toml", 'variant = "reference"', 'variant = "paper"')
     venv = gym.make_vec("AOSoar-v0", num_envs=2, task="default", config=folder)
     assert make_policy("aosearch", venv).config.threshold == 21.5
+    pytest.importorskip("stable_baselines3")
     from aosoar_env.sb3 import AOSoarSB3VecEnv
 
     sb3 = AOSoarSB3VecEnv(2, "default", config=folder)
@@ -166,7 +174,7 @@ def test_a_misnamed_file_in_a_folder_is_warned_about_not_silently_ignored(tmp_pa
 
 def test_the_benchmark_refuses_a_bad_folder_before_it_flies(folder, tmp_path):
     edit(folder / "aosearch.toml", "threshold = 21.5", "threshold = -1.0")
-    with pytest.raises(ValueError, match="aosearch.toml: threshold"):
+    with pytest.raises(ValueError, match="aosearch.toml: paper.threshold"):
         benchmark.check_jobs(["hold"], ["default"], str(folder))
     edit(folder / "aosearch.toml", "threshold = -1.0", "threshold = 43.0")
     edit(
