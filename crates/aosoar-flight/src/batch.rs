@@ -136,8 +136,8 @@ pub struct StepOut<'a> {
     /// flown, also where its episode ended and was reset in the same step; of the new episode
     /// where the step reset it (next-step autoreset).
     pub info: &'a mut [f64],
-    /// The last observation of each env (n x 21): equal to `obs` unless an episode ended and was
-    /// reset in the same step.
+    /// The last observation of each env (n x [`OBSERVATION_LEN`]): equal to `obs` unless an
+    /// episode ended and was reset in the same step.
     pub final_obs: &'a mut [f32],
 }
 
@@ -420,10 +420,11 @@ mod tests {
             let mut e =
                 Episode::new(&task, plant.clone(), c, wind.clone(), 10 + i as u64, true).unwrap();
             let sp = e.flight().setpoint();
+            let step = task.search_region.max_step_m;
             let d = e
                 .step(
-                    sp[0] + actions[2 * i] * 0.3,
-                    sp[2] + actions[2 * i + 1] * 0.3,
+                    sp[0] + actions[2 * i] * step,
+                    sp[2] + actions[2 * i + 1] * step,
                 )
                 .unwrap();
             assert_eq!(d.reward, r[i]);

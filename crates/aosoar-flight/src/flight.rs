@@ -315,10 +315,11 @@ impl Flight {
         let v = self.autopilot.estimate().velocity_t;
         let throttle_pct = 100.0 * c.throttle;
         let motor_pct = 100.0 * self.plant.motor_throttle();
+        let dtheta = self.autopilot.diagnostics().reference.pitch_increment_rad;
         self.window
-            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1]);
+            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1], dtheta);
         self.total
-            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1]);
+            .add(throttle_pct, motor_pct, v.x, v.z, m.gyro_rad_s[1], dtheta);
         Ok(self.ended)
     }
 
