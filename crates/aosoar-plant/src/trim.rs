@@ -165,8 +165,12 @@ pub fn powered(cfg: &PlantConfig, airspeed_mps: f64, gamma_rad: f64) -> Result<T
         });
     }
     let f = |x: &Vector3<f64>| residual(cfg, airspeed_mps, x[0], x[0] + gamma_rad, x[1], x[2]);
-    let x =
-        newton(f, Vector3::new(0.05, 0.0, 0.3)).ok_or(TrimError::NoConvergence { airspeed_mps })?;
+    // A drive train's thrust is flat in the throttle over its dead band, where Newton's step is
+    // undefined: start again higher up when the first start lies there.
+    let x = [0.3, 0.5, 0.7]
+        .iter()
+        .find_map(|&t| newton(f, Vector3::new(0.05, 0.0, t)))
+        .ok_or(TrimError::NoConvergence { airspeed_mps })?;
     check_attached(cfg, x[0], airspeed_mps)?;
     Ok(Trim {
         airspeed_mps,
