@@ -230,7 +230,8 @@ def time_series(
     """Write the paper's time series (Fig. 6, 8) of a flight log as a PNG: stacked over time (s)
     the condition (``"jet_speed"``, m/s, or ``"slope_deg"``; None: whichever varies, both if
     both do), the position x and z relative to the ramp's top edge (m; x > 0 upstream of the
-    edge) with the setpoint, and the throttle (%; a per-decision log gives each decision's mean).
+    edge) with the setpoint, and the throttle (%; a per-decision log gives each decision's mean):
+    the command, and what the motor receives where that differs (the ``chain`` propulsion).
 
     ``log``: a dict of columns, a :class:`~aosoar_env.flightlog.FlightLog` or a CSV/Parquet path;
     ``episode``: which of its episodes (default: the first). Returns the path."""
@@ -259,7 +260,10 @@ def time_series(
             ax.plot(t, c[f"setpoint_{name}"] - edge, "r--", lw=0.8, label="setpoint")
         ax.set_ylabel(f"{name} - {name}$_{{edge}}$ (m)")
     ax_x.legend(loc="upper right", fontsize=8)
-    ax_t.plot(t, c["throttle_pct"], "k-", lw=1, drawstyle=draw)
+    ax_t.plot(t, c["throttle_pct"], "k-", lw=1, drawstyle=draw, label="commanded")
+    if "motor_throttle_pct" in c and not np.array_equal(c["motor_throttle_pct"], c["throttle_pct"]):
+        ax_t.plot(t, c["motor_throttle_pct"], "m-", lw=0.8, drawstyle=draw, label="motor")
+        ax_t.legend(loc="upper right", fontsize=8)
     if per_decision and "soared" in c and c["soared"].any():
         ax_t.fill_between(
             t,

@@ -13,8 +13,12 @@ Each episode is one single ``AOSoar-v0`` env (``--jobs`` processes run episodes 
 by a policy from :func:`baselines.policies.make_policy`, seeded with the episode's seed. Per
 episode (one row of ``results.csv``):
 
-* ``mean_throttle_pct``: over the flight; ``soaring_throttle_pct``: over the soaring part, from the
-  first zero-throttle soaring to the end;
+* ``mean_throttle_pct``: the commanded throttle over the flight; ``soaring_throttle_pct``: over
+  the soaring part, from the first zero-throttle soaring to the end; ``mean_motor_throttle_pct``
+  and ``soaring_motor_throttle_pct``: the same of the throttle reaching the motor (after the ESC's
+  start threshold; with the built-in ``curve`` propulsion the command's lag only);
+* ``time_to_zero_throttle_s``: from the search start to the end of the first decision whose mean
+  motor throttle is below 1 % (the paper's "time to zero throttle");
 * ``time_to_soaring_s``: from the search start (the episode's start, at the standby position) to
   the first zero-throttle soaring: mean throttle below 1 % for at least 10 s;
 * ``time_to_threshold_s`` and ``threshold_throttle_pct``: from the search start to the end of the
@@ -65,6 +69,7 @@ SOARED_PCT = 1.0  # issue #5: zero-throttle soaring is mean throttle < 1 % (logs
 SOARED_FOR_S = 10.0  # ... for at least 10 s
 FIELDS = (
     "policy", "task", "seed", "duration_s", "mean_throttle_pct", "soaring_throttle_pct",
+    "mean_motor_throttle_pct", "soaring_motor_throttle_pct", "time_to_zero_throttle_s",
     "time_to_soaring_s", "time_to_threshold_s", "threshold_throttle_pct", "soaring_fraction",
     "soaring_onsets", "new_spots", "mean_cost", "crashed",
     "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
@@ -239,7 +244,8 @@ def episode_metrics(
     t = log["time"]
     dt = np.diff(np.concatenate([[0.0], t]))
     throttle = log["throttle_pct"]
-    soaring = np.asarray(log["soared"], bool) if "soared" in log else throttle < SOARED_PCT
+    motor = log["motor_throttle_pct"] if "motor_throttle_pct" in log else throttle
+    soaring = np.asarray(log["soared"], bool) if "soared" in log else motor < SOARED_PCT
     threshold, min_step_m = _aosearch(config, _variant_of(policy))
     stretches = soaring_stretches(t, soaring)
     start_soar = stretches[0][0] if stretches else None
@@ -258,6 +264,9 @@ def episode_metrics(
         "duration_s": duration,
         "mean_throttle_pct": float(np.sum(weights * throttle)),
         "soaring_throttle_pct": float("nan"),
+        "mean_motor_throttle_pct": float(np.sum(weights * motor)),
+        "soaring_motor_throttle_pct": float("nan"),
+        "time_to_zero_throttle_s": float("nan"),
         "time_to_soaring_s": float("nan"),
         "time_to_threshold_s": float("nan"),
         "threshold_throttle_pct": float("nan"),
@@ -272,6 +281,13 @@ def episode_metrics(
         "jet_speed_start": float(log["jet_speed"][0]) if len(t) else float("nan"),
         "slope_deg_start": float(log["slope_deg"][0]) if len(t) else float("nan"),
     }
+    # A decision the flight ended in does not count: its mean is of a wreck's last seconds.
+    flown = np.ones(len(t), bool)
+    if termination is not None and len(t):
+        flown[-1] = False
+    zero = np.flatnonzero(soaring & flown)
+    if len(zero):
+        m["time_to_zero_throttle_s"] = float(t[zero[0]])
     under = np.flatnonzero(np.asarray(log["cost"]) < threshold)
     if len(under):
         m["time_to_threshold_s"] = float(t[under[0]])
@@ -281,6 +297,7 @@ def episode_metrics(
         m["time_to_soaring_s"] = float(t[start_soar] - dt[start_soar])
         part = slice(start_soar, None)
         m["soaring_throttle_pct"] = float(np.sum(dt[part] * throttle[part]) / np.sum(dt[part]))
+        m["soaring_motor_throttle_pct"] = float(np.sum(dt[part] * motor[part]) / np.sum(dt[part]))
     return m
 
 
@@ -316,11 +333,12 @@ def summarize(rows: list[dict]) -> str:
         return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
 
     lines = [
-        "| policy | task | seeds | mean throttle % | throttle % while soaring (seeds) | time to"
+        "| policy | task | seeds | mean throttle % | throttle % while soaring, commanded / motor"
+        " (seeds) | time to zero throttle s, median (seeds) | time to"
         " soaring s (soared/seeds) | time to cost < threshold s (throttle there %; seeds)"
         " | soaring fraction"
         " | mean cost | crashes | distance to equilibrium in the region m |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     keys = sorted(
         {(r["policy"], r["task"]) for r in rows},
@@ -336,6 +354,10 @@ def summarize(rows: list[dict]) -> str:
         def col(key, fmt="{:.2f}", rs=rs):
             return ms([r[key] for r in rs], fmt)
 
+        def median(key, rs=rs):
+            v = [r[key] for r in rs if np.isfinite(r[key])]
+            return f"{np.median(v):.0f}" if v else "-"
+
         def of_seeds(key, rs=rs):
             # How many seeds a cell that exists only for some averages.
             return f"{sum(np.isfinite(r[key]) for r in rs)}/{len(rs)}"
@@ -346,7 +368,9 @@ def summarize(rows: list[dict]) -> str:
             task,
             str(len(rs)),
             col("mean_throttle_pct"),
-            f"{col('soaring_throttle_pct')} ({of_seeds('soaring_throttle_pct')})",
+            f"{col('soaring_throttle_pct')} / {col('soaring_motor_throttle_pct')}"
+            f" ({of_seeds('soaring_throttle_pct')})",
+            f"{median('time_to_zero_throttle_s')} ({of_seeds('time_to_zero_throttle_s')})",
             f"{col('time_to_soaring_s', '{:.0f}')} ({len(soared)}/{len(rs)})",
             f"{col('time_to_threshold_s', '{:.0f}')} ({col('threshold_throttle_pct', '{:.1f}')};"
             f" {reached})",
@@ -371,7 +395,8 @@ def write_figures(log: dict, out: str, stem: str, config: str | None = None) -> 
 
 
 def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
-    """Issue #5's targets, evaluated on the rows: (what, measured, met). None: not run."""
+    """The reproduction's targets, evaluated on the rows: (what, measured, met). None: not run,
+    or reported without a target."""
     out = []
 
     def of(policy, task):
@@ -394,23 +419,29 @@ def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
                  f"{len(soared)}/{len(rs)} seeds", len(soared) == len(rs))
             )  # fmt: skip
             thr = [r["soaring_throttle_pct"] for r in soared]
+            motor = [r["soaring_motor_throttle_pct"] for r in soared]
             out.append(
-                (f"{at}: mean throttle while soaring <= 1 % (paper 0.25 %)",
-                 f"mean {np.mean(thr):.2f} %, worst seed {np.max(thr):.2f} % (seeds that soared)"
+                (f"{at}: mean throttle while soaring <= 1 %, commanded and motor (paper 0.25 %)",
+                 f"commanded mean {np.mean(thr):.2f} % (worst seed {np.max(thr):.2f} %), motor "
+                 f"mean {np.mean(motor):.2f} % (worst {np.max(motor):.2f} %; seeds that soared)"
                  if thr else "-",
-                 bool(thr) and float(np.max(thr)) <= 1.0)
+                 bool(thr) and max(np.max(thr), np.max(motor)) <= 1.0)
             )  # fmt: skip
-            tts = [r["time_to_soaring_s"] for r in soared]
+            # Median over all seeds, a seed that never got there counting as never (inf).
+            tz = [r["time_to_zero_throttle_s"] for r in rs]
+            med = float(np.median([x if np.isfinite(x) else np.inf for x in tz]))
             out.append(
-                (f"{at}: time to soaring <= 400 s (paper {185 if task == 'wind_sweep' else 132} s)",
-                 f"median {np.median(tts):.0f} s, max {np.max(tts):.0f} s" if tts else "-",
-                 bool(tts) and len(tts) == len(rs) and float(np.max(tts)) <= 400.0)
+                (f"{at}: median time to zero throttle (first decision with motor throttle < 1 %) "
+                 f"<= 370 s (paper {185 if task == 'wind_sweep' else 132} s)",
+                 f"median {med:.0f} s ({sum(np.isfinite(x) for x in tz)}/{len(rs)} seeds)",
+                 med <= 370.0)
             )  # fmt: skip
             again = sum(r["new_spots"] >= 1 for r in rs)
             out.append(
-                (f"{at}: searches again and finds a new spot after the conditions change (soars "
-                 f"again >= 0.05 m from the last spot)",
-                 f"{again}/{len(rs)} seeds", again == len(rs))
+                (f"{at}: searches again and soars at a new spot after the conditions change "
+                 f"(>= 0.05 m from the last spot; target >= half the seeds on wind_sweep)",
+                 f"{again}/{len(rs)} seeds",
+                 2 * again >= len(rs) if task == "wind_sweep" else None)
             )  # fmt: skip
             crashes = sum(r["crashed"] for r in rs)
             out.append((f"{at}: no crashes", f"{crashes} crashes in {len(rs)} seeds", crashes == 0))

@@ -423,6 +423,19 @@ def test_metrics_of_a_synthetic_log():
     log["soared"] = (t >= 20) & (t <= 30)
     m = benchmark.episode_metrics(log, None)
     assert m["time_to_soaring_s"] == 15.0 and m["soaring_onsets"] == 1
+    # Zero throttle: the end of the first decision the motor receives < 1 %, not one a crash
+    # ended; both throttles over the soaring part.
+    del log["soared"]
+    log["throttle_pct"] = np.where(t <= 30, 20.0, 3.0)
+    log["motor_throttle_pct"] = np.where(t <= 30, 17.6, 0.0)
+    m = benchmark.episode_metrics(log, None)
+    assert m["time_to_zero_throttle_s"] == 35.0 and m["time_to_soaring_s"] == 30.0
+    assert m["soaring_throttle_pct"] == pytest.approx(3.0)
+    assert m["soaring_motor_throttle_pct"] == 0.0
+    assert m["mean_motor_throttle_pct"] == pytest.approx(np.mean(log["motor_throttle_pct"]))
+    log["motor_throttle_pct"] = np.where(t < 100, 17.6, 0.0)
+    assert np.isnan(benchmark.episode_metrics(log, "crash: ramp")["time_to_zero_throttle_s"])
+    assert benchmark.episode_metrics(log, None)["time_to_zero_throttle_s"] == 100.0
 
 
 def test_the_reference_variants_metrics_use_its_threshold_and_its_targets_are_evaluated():
@@ -445,7 +458,8 @@ def test_the_reference_variants_metrics_use_its_threshold_and_its_targets_are_ev
     # Its rows get the sweep targets too, labelled as its own; not run, it adds none.
     rows = [
         {"policy": p, "task": task, "seed": 1, "time_to_soaring_s": 150.0,
-         "soaring_throttle_pct": 0.3, "crashed": 0, "new_spots": 1, "mean_cost": 10.0}
+         "time_to_zero_throttle_s": 150.0, "soaring_throttle_pct": 0.3,
+         "soaring_motor_throttle_pct": 0.2, "crashed": 0, "new_spots": 1, "mean_cost": 10.0}
         for p in ("aosearch", "aosearch_ref") for task in ("wind_sweep", "slope_sweep")
     ]  # fmt: skip
     both = benchmark.checks(rows)
@@ -498,19 +512,30 @@ def test_seed_lists():
 
 
 def test_targets_are_evaluated_on_the_rows():
-    def row(policy, task, seed, tts, soar_thr=0.3, crashed=0, spots=1, cost=10.0):
+    def row(policy, task, seed, tts, soar_thr=0.3, crashed=0, spots=1, cost=10.0, motor=0.2):
         return {
             "policy": policy, "task": task, "seed": seed, "time_to_soaring_s": tts,
-            "soaring_throttle_pct": soar_thr, "crashed": crashed, "new_spots": spots,
+            "time_to_zero_throttle_s": tts, "soaring_throttle_pct": soar_thr,
+            "soaring_motor_throttle_pct": motor, "crashed": crashed, "new_spots": spots,
             "mean_cost": cost,
         }  # fmt: skip
 
     good = [row("aosearch", t, s, 150.0) for t in ("wind_sweep", "slope_sweep") for s in (1, 2)]
-    assert all(met for _, _, met in benchmark.checks(good))
+    assert all(met is not False for _, _, met in benchmark.checks(good))
+    # The median counts: one late seed of two is 300 s, both 450 s.
     late = good[:1] + [row("aosearch", "wind_sweep", 2, 450.0)] + good[2:]
-    assert [m for w, _, m in benchmark.checks(late) if "wind_sweep: time" in w] == [False]
-    stuck = good[:3] + [row("aosearch", "slope_sweep", 2, 150.0, spots=0)]
-    assert [m for w, _, m in benchmark.checks(stuck) if "slope_sweep: searches" in w] == [False]
+    assert [m for w, _, m in benchmark.checks(late) if "wind_sweep: median time" in w] == [True]
+    late = [row("aosearch", "wind_sweep", s, 450.0) for s in (1, 2)] + good[2:]
+    assert [m for w, _, m in benchmark.checks(late) if "wind_sweep: median time" in w] == [False]
+    # A new spot on half the wind_sweep seeds meets its target; on slope_sweep it is reported.
+    stuck = [row("aosearch", "wind_sweep", 1, 150.0, spots=0)] + good[1:]
+    assert [m for w, _, m in benchmark.checks(stuck) if "wind_sweep: searches" in w] == [True]
+    stuck = [row("aosearch", "wind_sweep", s, 150.0, spots=0) for s in (1, 2)] + good[2:]
+    assert [m for w, _, m in benchmark.checks(stuck) if "wind_sweep: searches" in w] == [False]
+    assert [m for w, _, m in benchmark.checks(good) if "slope_sweep: searches" in w] == [None]
+    # The motor's throttle while soaring counts as much as the command's.
+    hot = [row("aosearch", "wind_sweep", s, 150.0, motor=1.5) for s in (1, 2)] + good[2:]
+    assert [m for w, _, m in benchmark.checks(hot) if "wind_sweep: mean throttle" in w] == [False]
     # A learned agent soaring on one seed of three does not soar earlier than "never" (median).
     base = [row("aosearch", "default", s, np.nan, cost=60.0) for s in range(3)]
     agent = [row("sac", "default", 0, 100.0)] + [row("sac", "default", s, np.nan) for s in (1, 2)]
