@@ -1,6 +1,7 @@
 """`make demo`: the main job end to end. AOSearch (the paper's Algorithm 1) flies ``wind_sweep``
 (paper case 1: slope 23.2 deg, jet 8.5 -> 9.8 -> 8.5 m/s, 30 min) from the ~20 % standby
-position; the demo prints the benchmark's summary row of that flight and writes its log and the
+position; the demo prints the benchmark's summary row of that flight and its time to zero
+throttle, and writes its log and the
 paper-style figures (time series as Fig. 6, track over the excess-updraft map as Fig. 9), the
 last rendered frame and, for reference, the glide polar and the excess-updraft map."""
 
@@ -32,6 +33,12 @@ def main(argv: list[str] | None = None) -> int:
     row.update(benchmark.episode_metrics(log, ended, args.task))
     print()
     print(benchmark.summarize([row]))
+    zero = row["time_to_zero_throttle_s"]
+    print(
+        "time to zero throttle (the first decision the motor receives < 1 %): "
+        + (f"{zero:.0f} s" if zero == zero else "not reached")
+        + " after the search start (paper, case 1: 185 s)"
+    )
     x_top, z_top = physics.ramp_top_edge(23.2)
     print(f"top edge of the ramp at 23.2 deg: x = {x_top:.2f} m, z = {z_top:.2f} m (tunnel frame)")
     paths = dict(flight["paths"])
