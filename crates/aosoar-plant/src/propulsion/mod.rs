@@ -8,7 +8,8 @@
 //!   turns shaft speed and airspeed into thrust and torque; the rotor's speed follows from the
 //!   torque balance with its inertia ([`rotor`]). The idle rotor is held by dry friction until
 //!   the airflow turns it (the paper's sink-rate rise near 9.8 m/s: the non-folding propeller
-//!   starts windmilling), and the windmilling rotor's drag is what the blade elements give.
+//!   starts windmilling); the turning rotor's drag is the blade elements' scaled by the fitted
+//!   `windmilling_drag_factor` (docs/physics.md: the estimate alone misses the paper's polar).
 //! * `curve`: one curve of thrust against throttle and airspeed, with the rotor speed
 //!   proportional to the throttle and an empirical windmilling drag ([`curve`]).
 //!

@@ -19,8 +19,8 @@ pub struct Rotor {
 }
 
 impl Rotor {
-    /// The torque accelerating the rotor (N m) at throttle command `throttle` (0..1), speed
-    /// `rev_per_s` > 0 and axial airspeed `v`, friction included.
+    /// The torque accelerating the rotor (N m) at PWM duty `duty` (0..1), speed `rev_per_s` > 0
+    /// and axial airspeed `v`, friction included.
     fn net_torque(&self, duty: f64, rev_per_s: f64, v: f64) -> f64 {
         let motor = self.motor.torque_nm(self.esc.drive, duty, TAU * rev_per_s);
         let (_, air) = self.propeller.thrust_torque(rev_per_s, v);
