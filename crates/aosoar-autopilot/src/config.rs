@@ -6,14 +6,14 @@ use std::path::Path;
 
 const DEFAULT_CONTROLLER: &str = include_str!("../../../configs/controller.toml");
 
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoopParams {
     pub rate_hz: f64,
     pub filter_cutoff_hz: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EstimationParams {
     pub position_bandwidth_rad_s: f64,
@@ -21,7 +21,7 @@ pub struct EstimationParams {
     pub gyro_bias_gain: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct OuterParams {
     pub pos_gain_horizontal: f64,
@@ -50,7 +50,7 @@ pub struct OuterParams {
     pub heading_waypoint_upstream_m: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct InnerParams {
     pub att_gain: [f64; 3],
@@ -66,7 +66,7 @@ pub struct InnerParams {
     pub max_iterations: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorModelParams {
     pub servo_filter_per_tick: f64,
@@ -78,7 +78,7 @@ pub struct ActuatorModelParams {
 }
 
 /// The whole controller configuration.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
     #[serde(rename = "loop")]

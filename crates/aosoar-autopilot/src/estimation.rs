@@ -51,7 +51,7 @@ pub fn flip(v: &Vector3<f64>) -> Vector3<f64> {
 }
 
 /// The estimate the control loops use.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Estimate {
     pub position_t: Vector3<f64>,
     pub velocity_t: Vector3<f64>,
@@ -75,7 +75,7 @@ pub const HISTORY: usize = 32;
 /// Largest motion-capture latency the estimator can compensate, s.
 pub const MAX_LATENCY_S: f64 = 0.05;
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Estimator {
     params: EstimationParams,
     gravity_mps2: f64,

@@ -3,7 +3,7 @@
 //! direct form II transposed. The INDI loops filter the gyro, the measured acceleration and the
 //! actuator state with the same filter so that their delays match (Smeur et al., JGCD 2016).
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Butterworth2 {
     b: [f64; 3],
     a: [f64; 2],
@@ -41,9 +41,11 @@ impl Butterworth2 {
 }
 
 /// Several channels filtered alike.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FilterBank<const N: usize> {
+    #[serde(with = "const_array")]
     filters: [Butterworth2; N],
+    #[serde(with = "const_array")]
     pub output: [f64; N],
 }
 
@@ -110,5 +112,26 @@ mod tests {
         for _ in 0..10 {
             assert!((f.update(3.0) - 3.0).abs() < 1e-12);
         }
+    }
+}
+
+/// serde of `[T; N]` for any `N` (serde's own impls stop at 32 and are not generic): a sequence.
+mod const_array {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer, T: Serialize, const N: usize>(
+        a: &[T; N],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.collect_seq(a.iter())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(
+        d: D,
+    ) -> Result<[T; N], D::Error> {
+        let v = Vec::<T>::deserialize(d)?;
+        let len = v.len();
+        v.try_into()
+            .map_err(|_| D::Error::invalid_length(len, &"as many entries as the filter bank"))
     }
 }

@@ -10,7 +10,7 @@ use crate::config::OuterParams;
 use nalgebra::{Matrix3, Vector3};
 
 /// What the outer loop asks of the inner loop.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AttitudeThrustReference {
     pub roll_rad: f64,
     pub pitch_rad: f64,

@@ -24,7 +24,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 /// Actuator commands (surface deflections in rad, positive trailing edge down / rudder trailing
 /// edge left; throttle 0..1).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Commands {
     pub elevator_rad: f64,
     pub aileron_left_rad: f64,
@@ -54,14 +54,14 @@ impl std::fmt::Display for AutopilotError {
 impl std::error::Error for AutopilotError {}
 
 /// Internal signals worth logging.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     pub reference: AttitudeThrustReference,
     pub accel_reference_t: [f64; 3],
     pub omega_dot_filtered: [f64; 3],
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Autopilot {
     config: ControllerConfig,
     dt_s: f64,

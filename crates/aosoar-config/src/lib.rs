@@ -24,6 +24,21 @@ pub struct ConfigError {
     pub key: String,
     /// What is wrong, including the allowed range where there is one.
     pub message: String,
+    /// The values the key allows, where the check knows them (also in `message`).
+    pub allowed: Option<Allowed>,
+}
+
+/// The values a configuration key allows.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Allowed {
+    /// From `min` to `max` (`min` itself excluded where `min_exclusive`).
+    Range {
+        min: f64,
+        max: f64,
+        min_exclusive: bool,
+    },
+    /// One of these names.
+    OneOf(Vec<String>),
 }
 
 impl ConfigError {
@@ -32,7 +47,14 @@ impl ConfigError {
             file: None,
             key: key.into(),
             message: message.into(),
+            allowed: None,
         }
+    }
+
+    /// Say which values the key allows.
+    pub fn allowing(mut self, allowed: Allowed) -> Self {
+        self.allowed = Some(allowed);
+        self
     }
 
     /// Attach the file name (keeps an already attached one).
@@ -77,7 +99,12 @@ pub fn check_range(key: &str, value: f64, min: f64, max: f64) -> Result<(), Conf
         Err(ConfigError::new(
             key,
             format!("{value} is outside the allowed range [{min}, {max}]"),
-        ))
+        )
+        .allowing(Allowed::Range {
+            min,
+            max,
+            min_exclusive: false,
+        }))
     }
 }
 
@@ -89,7 +116,12 @@ pub fn check_positive(key: &str, value: f64, max: f64) -> Result<(), ConfigError
         Err(ConfigError::new(
             key,
             format!("{value} is outside the allowed range (0, {max}]"),
-        ))
+        )
+        .allowing(Allowed::Range {
+            min: 0.0,
+            max,
+            min_exclusive: true,
+        }))
     }
 }
 
@@ -109,6 +141,7 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T,
             file: Some(origin.to_string()),
             key,
             message: e.message().to_string(),
+            allowed: None,
         }
     })
 }

@@ -3,7 +3,7 @@
 //! an episode that ended on one call is reset on the next, whose action it ignores; or, for
 //! stable-baselines3, in "same step" mode: reset at once, the final observation kept apart.
 
-use crate::episode::{Episode, INFO_LEN, OBSERVATION_LEN};
+use crate::episode::{Episode, EpisodeOptions, INFO_LEN, OBSERVATION_LEN};
 use crate::flight::FlightError;
 use crate::task::Task;
 use aosoar_autopilot::ControllerConfig;
@@ -42,7 +42,7 @@ struct EnvStep<'a> {
 /// rule a single env (`reset()` without a seed) and every env of a batch (autoreset, or a reset
 /// without a seed) follow, so that env i of a batch seeded s flies the episodes of a single env
 /// seeded s + i, the later ones included.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeSeeds(Xoshiro256PlusPlus);
 
 impl EpisodeSeeds {
@@ -80,14 +80,15 @@ struct EpisodeMaker {
 }
 
 impl EpisodeMaker {
-    fn episode(&self, seed: u64) -> Result<Box<Episode>, FlightError> {
-        Episode::new(
+    fn episode(&self, seed: u64, options: &EpisodeOptions) -> Result<Box<Episode>, FlightError> {
+        Episode::with_options(
             &self.task,
             self.plant.clone(),
             self.controller,
             self.wind.clone(),
             seed,
             self.turbulence,
+            options,
         )
         .map(Box::new)
     }
@@ -237,44 +238,70 @@ impl Batch {
     /// that seed would), and draws its later episodes' seeds from it. All or nothing: if one
     /// episode cannot start, no env changes.
     pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), FlightError> {
-        let seeds: Vec<u64> = (0..self.slots.len() as u64)
-            .map(|i| seed.wrapping_add(i))
+        let seeds: Vec<Option<u64>> = (0..self.slots.len() as u64)
+            .map(|i| Some(seed.wrapping_add(i)))
             .collect();
-        self.start(seeds, true, obs)
+        self.reset_envs(&seeds, None, &EpisodeOptions::default(), obs)
     }
 
     /// Reset every env without a seed: each starts the next episode of its own stream (as a
     /// single env's `reset()` without a seed does). All or nothing, as `reset`.
     pub fn reset_next(&mut self, obs: &mut [f32]) -> Result<(), FlightError> {
-        let mut streams: Vec<EpisodeSeeds> = self.slots.iter().map(|s| s.seeds.clone()).collect();
-        let seeds = streams.iter_mut().map(EpisodeSeeds::next_seed).collect();
-        self.start(seeds, false, obs)?;
-        for (slot, stream) in self.slots.iter_mut().zip(streams) {
-            slot.seeds = stream;
-        }
-        Ok(())
+        let seeds = vec![None; self.slots.len()];
+        self.reset_envs(&seeds, None, &EpisodeOptions::default(), obs)
     }
 
-    /// Start env i's episode of `seeds[i]`; `reseed`: its later seeds then follow from it.
-    fn start(&mut self, seeds: Vec<u64>, reseed: bool, obs: &mut [f32]) -> Result<(), FlightError> {
+    /// Reset the envs `mask` selects (all without one): env i starts the episode of `seeds[i]`
+    /// and draws its later seeds from it, or with `None` the next episode of its own stream;
+    /// `options` change the conditions of the episodes started here (not of later autoresets).
+    /// Only the reset envs' rows of `obs` are written. All or nothing: if one episode cannot
+    /// start, no env changes.
+    pub fn reset_envs(
+        &mut self,
+        seeds: &[Option<u64>],
+        mask: Option<&[bool]>,
+        options: &EpisodeOptions,
+        obs: &mut [f32],
+    ) -> Result<(), FlightError> {
+        let n = self.slots.len();
+        if seeds.len() != n || mask.is_some_and(|m| m.len() != n) {
+            return Err(FlightError::Setpoint(format!(
+                "reset: {n} envs, but {} seeds and a mask of {}",
+                seeds.len(),
+                mask.map_or(n, <[bool]>::len)
+            )));
+        }
+        // (env, its episode's seed, the stream its later seeds come from).
+        let picked: Vec<(usize, u64, EpisodeSeeds)> = (0..n)
+            .filter(|&i| mask.is_none_or(|m| m[i]))
+            .map(|i| match seeds[i] {
+                Some(s) => (i, s, EpisodeSeeds::after(s)),
+                None => {
+                    let mut stream = self.slots[i].seeds.clone();
+                    (i, stream.next_seed(), stream)
+                }
+            })
+            .collect();
         let maker = &self.maker;
-        let episodes = map_all(self.pool.as_ref(), seeds.clone(), |s| maker.episode(s))?;
-        for (((slot, e), s), row) in self
-            .slots
-            .iter_mut()
-            .zip(episodes)
-            .zip(seeds)
-            .zip(obs.chunks_mut(OBSERVATION_LEN))
-        {
-            row.copy_from_slice(&e.observation());
+        let episodes = map_all(
+            self.pool.as_ref(),
+            picked.iter().map(|p| p.1).collect(),
+            |s| maker.episode(s, options),
+        )?;
+        for ((i, _, stream), e) in picked.into_iter().zip(episodes) {
+            obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].copy_from_slice(&e.observation());
+            let slot = &mut self.slots[i];
             slot.episode = Some(e);
-            if reseed {
-                slot.seeds = EpisodeSeeds::after(s);
-            }
+            slot.seeds = stream;
             slot.needs_reset = false;
             slot.last_end = None;
         }
         Ok(())
+    }
+
+    /// The observation's (low, high) bounds, the same for every env of the batch.
+    pub fn observation_bounds(&self) -> ([f64; OBSERVATION_LEN], [f64; OBSERVATION_LEN]) {
+        crate::observation::bounds(&self.maker.task, &self.maker.plant, &self.maker.controller)
     }
 
     /// Step every env with `actions` (n x 2, in the action mode's units). Envs that ended on the
@@ -334,7 +361,7 @@ impl Batch {
             .collect();
         let run = |w: EnvStep<'_>| -> Result<(), FlightError> {
             if let Some(seed) = reset_seeds[w.i] {
-                let e = maker.episode(seed)?;
+                let e = maker.episode(seed, &EpisodeOptions::default())?;
                 w.obs.copy_from_slice(&e.observation());
                 w.fin.copy_from_slice(w.obs);
                 w.info.copy_from_slice(&e.info());
@@ -356,7 +383,7 @@ impl Batch {
             w.fin.copy_from_slice(w.obs);
             w.info.copy_from_slice(&e.info());
             if same_step && w.slot.needs_reset {
-                let e = maker.episode(w.slot.seeds.next_seed())?;
+                let e = maker.episode(w.slot.seeds.next_seed(), &EpisodeOptions::default())?;
                 w.obs.copy_from_slice(&e.observation());
                 w.slot.episode = Some(e);
                 w.slot.needs_reset = false;

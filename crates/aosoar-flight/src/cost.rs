@@ -27,7 +27,7 @@ impl Default for CostGains {
 }
 
 /// Running means of the cost's terms (sums until [`CostTerms::mean`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CostTerms {
     /// The commanded throttle, %: what the cost weighs (the onboard search read the command).
     pub throttle_pct: f64,

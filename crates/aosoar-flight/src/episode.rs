@@ -4,7 +4,9 @@
 
 use crate::cost::CostTerms;
 use crate::flight::{Flight, FlightError, Setup};
-use crate::task::{Start, Task};
+use crate::observation;
+pub use crate::observation::OBSERVATION_LEN;
+use crate::task::{Condition, Start, Task};
 use aosoar_autopilot::ControllerConfig;
 use aosoar_plant::FlightEnd;
 use aosoar_plant::config::PlantConfig;
@@ -13,9 +15,6 @@ use aosoar_wind::WindSource;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Arc;
-
-/// Length of [`Episode::observation`].
-pub const OBSERVATION_LEN: usize = 22;
 
 /// The values of a decision's `info` (a single env's dict, a vector env's arrays), in order: each
 /// name with its number of entries. Units: cost terms as in [`CostTerms`], position and setpoint
@@ -51,7 +50,7 @@ pub enum ActionMode {
 }
 
 /// What one decision gave.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Decision {
     /// Mean cost terms over the decision (throttle %, |xdot|, |zdot|, |q|).
     pub terms: CostTerms,
@@ -71,6 +70,59 @@ pub struct Episode {
     task: Task,
     flight: Flight,
     last: Decision,
+    /// The observation's bounds ([`observation::bounds`]); observations are clipped to them.
+    bounds: ([f64; OBSERVATION_LEN], [f64; OBSERVATION_LEN]),
+}
+
+/// Everything of an [`Episode`] that changes as it is flown.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeState {
+    flight: crate::flight::FlightState,
+    last: Decision,
+}
+
+/// What a reset may change of the task's conditions for the episode it starts (Gymnasium's
+/// `reset(options=...)`); `None` keeps the task's.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EpisodeOptions {
+    /// The jet speed, m/s: constant, scheduled or drawn (as the task's `conditions`).
+    pub jet_speed_mps: Option<Condition>,
+    /// The ramp's slope, deg.
+    pub slope_deg: Option<Condition>,
+    /// Where the flight starts.
+    pub start: Option<Start>,
+    /// The seed of the turbulence and the sensors' noise (else drawn from the episode's seed).
+    pub turbulence_seed: Option<u64>,
+}
+
+impl EpisodeOptions {
+    /// `task` with these options applied, validated: an error names the key in `options`.
+    pub fn apply(&self, task: &Task) -> Result<Task, aosoar_config::ConfigError> {
+        let mut t = task.clone();
+        if let Some(c) = &self.jet_speed_mps {
+            t.conditions.jet_speed_mps = c.clone();
+        }
+        if let Some(c) = &self.slope_deg {
+            t.conditions.slope_deg = c.clone();
+        }
+        if let Some(s) = &self.start {
+            t.start = s.clone();
+        }
+        // Named as the options name them: `options.slope_deg`, not the task's
+        // `conditions.slope_deg`.
+        t.validate().map_err(|mut e| {
+            if let Some(k) = e.key.strip_prefix("conditions.") {
+                e.key = k.to_string();
+                e.message = e.message.replace("conditions.", "");
+            }
+            e.in_table("options")
+        })?;
+        Ok(t)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// A uniform draw in [0, 1) from 53 random bits.
@@ -162,7 +214,38 @@ impl Episode {
         seed: u64,
         turbulence: bool,
     ) -> Result<Self, FlightError> {
+        Self::with_options(
+            task,
+            plant,
+            controller,
+            wind,
+            seed,
+            turbulence,
+            &EpisodeOptions::default(),
+        )
+    }
+
+    /// [`Episode::new`] with the task's conditions changed by `options` for this episode. The
+    /// draws from `seed` are the same with and without options, so an option changes only what
+    /// it names.
+    pub fn with_options(
+        task: &Task,
+        plant: Arc<PlantConfig>,
+        controller: ControllerConfig,
+        wind: WindSource,
+        seed: u64,
+        turbulence: bool,
+        options: &EpisodeOptions,
+    ) -> Result<Self, FlightError> {
+        let changed;
+        let task = if options.is_empty() {
+            task
+        } else {
+            changed = options.apply(task)?;
+            &changed
+        };
         task.check_ticks(plant.dt_s())?;
+        let bounds = observation::bounds(task, &plant, &controller);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let jet = task.conditions.jet_speed_mps.schedule(unit(&mut rng));
         let slope = task.conditions.slope_deg.schedule(unit(&mut rng));
@@ -189,7 +272,8 @@ impl Episode {
             cost_gains: task.cost_gains(),
             turbulence,
         };
-        let flight = Flight::new(setup, start, rng.next_u64())?;
+        let plant_seed = rng.next_u64();
+        let flight = Flight::new(setup, start, options.turbulence_seed.unwrap_or(plant_seed))?;
         let last = Decision {
             terms: CostTerms::default(),
             cost: 0.0,
@@ -204,6 +288,7 @@ impl Episode {
             task: task.clone(),
             flight,
             last,
+            bounds,
         })
     }
 
@@ -326,6 +411,22 @@ impl Episode {
         self.step_traced(x, z, each)
     }
 
+    /// The episode's changing state: the flight's and the last decision.
+    pub fn snapshot(&self) -> EpisodeState {
+        EpisodeState {
+            flight: self.flight.snapshot(),
+            last: self.last,
+        }
+    }
+
+    /// Continue from `s`, a [`Episode::snapshot`] of an episode of the same task and
+    /// configuration, bit for bit.
+    pub fn restore(&mut self, s: &EpisodeState) -> Result<(), FlightError> {
+        self.flight.restore(&s.flight)?;
+        self.last = s.last;
+        Ok(())
+    }
+
     pub fn last(&self) -> &Decision {
         &self.last
     }
@@ -365,12 +466,12 @@ impl Episode {
         ]
     }
 
-    /// What the aircraft itself knows, as f32: motion-capture position (3, m), velocity estimate
-    /// (3, m/s), roll/pitch/yaw estimate (3, rad), gyro rates (3, rad/s), airspeed (m/s), the last
-    /// throttle command (%), the last decision's mean cost terms (throttle %, |xdot|, |zdot|, |q|),
-    /// the current setpoint (3, m), and the last decision's mean |pitch increment| of the outer
-    /// loop's WLS (rad; appended last, so that the entries before it keep their places). Never
-    /// the wind.
+    /// What the aircraft itself knows, as f32 ([`observation::OBSERVATION_FIELDS`]): motion-capture
+    /// position (3, m), velocity estimate (3, m/s), roll/pitch/yaw estimate (3, rad), gyro rates
+    /// (3, rad/s), airspeed (m/s), the last throttle command (%), the last decision's mean cost
+    /// terms (throttle %, |xdot|, |zdot|, |q|), the current setpoint (3, m), the last decision's
+    /// mean |pitch increment| of the outer loop's WLS (rad), and the time left before the
+    /// horizon (s). Never the wind. Each entry is clipped to [`Episode::observation_bounds`].
     pub fn observation(&self) -> [f32; OBSERVATION_LEN] {
         let ap = self.flight.autopilot();
         let e = ap.estimate();
@@ -401,8 +502,17 @@ impl Episode {
             sp[1],
             sp[2],
             t.abs_pitch_increment_rad,
+            self.task.horizon_s - self.last.time_s,
         ];
-        v.map(|x| x as f32)
+        let (lo, hi) = &self.bounds;
+        // Clipped in f64 against the same bounds the space has in f32: rounding is monotone, so
+        // the f32 value stays inside the f32 bound.
+        std::array::from_fn(|i| v[i].clamp(lo[i], hi[i]) as f32)
+    }
+
+    /// The observation's (low, high) bounds ([`observation::bounds`] of this episode's task).
+    pub fn observation_bounds(&self) -> &([f64; OBSERVATION_LEN], [f64; OBSERVATION_LEN]) {
+        &self.bounds
     }
 }
 
@@ -480,23 +590,25 @@ mod tests {
         assert!((e.flight().setpoint()[2] - e.floor_z(ahead).max(z0)).abs() < 1e-12);
     }
 
-    /// The observation's last entry is the decision's mean |pitch increment|: 0 after reset,
-    /// then finite and > 0, the window's mean.
+    /// The observation's entry before the time left is the decision's mean |pitch increment|:
+    /// 0 after reset, then finite and > 0, the window's mean.
     #[test]
-    fn the_last_observation_entry_is_the_decisions_mean_pitch_increment() {
+    fn the_observation_holds_the_decisions_mean_pitch_increment() {
         let (p, w) = parts();
         let task = Task::load("default").unwrap();
         let mut e = Episode::new(&task, p, ControllerConfig::default_config(), w, 3, true).unwrap();
-        assert_eq!(e.observation()[OBSERVATION_LEN - 1], 0.0);
+        assert_eq!(e.observation()[OBSERVATION_LEN - 2], 0.0);
+        assert_eq!(e.observation()[OBSERVATION_LEN - 1], task.horizon_s as f32);
         let sp = e.flight().setpoint();
         let d = e.step(sp[0] + 0.3, sp[2] - 0.3).unwrap();
         let o = e.observation();
         let m = d.terms.abs_pitch_increment_rad;
         assert!(m.is_finite() && m > 0.0 && m < 1.0, "{m}");
-        assert_eq!(o[OBSERVATION_LEN - 1], m as f32);
+        assert_eq!(o[OBSERVATION_LEN - 2], m as f32);
+        assert_eq!(o[OBSERVATION_LEN - 1], (task.horizon_s - d.time_s) as f32);
         assert_eq!(e.flight().window().mean().abs_pitch_increment_rad, m);
         // The setpoint keeps its place before it.
-        assert_eq!(o[OBSERVATION_LEN - 4], e.flight().setpoint()[0] as f32);
+        assert_eq!(o[OBSERVATION_LEN - 5], e.flight().setpoint()[0] as f32);
     }
 
     #[test]

@@ -86,6 +86,20 @@ pub struct Sample {
     pub wind_mps: [f64; 3],
 }
 
+/// Everything of a [`Flight`] that changes as it flies: [`Flight::snapshot`], [`Flight::restore`].
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct FlightState {
+    jet_speed_mps: Schedule,
+    slope_deg: Schedule,
+    turbulence: bool,
+    plant: aosoar_plant::plant::PlantState,
+    autopilot: Autopilot,
+    last_commands: Commands,
+    window: CostTerms,
+    total: CostTerms,
+    ended: Option<FlightEnd>,
+}
+
 pub struct Flight {
     setup: Setup,
     plant: Plant,
@@ -275,6 +289,44 @@ impl Flight {
             t.elevator_rad,
             t.throttle.clamp(0.0, 1.0),
         ))
+    }
+
+    /// The flight's changing state: the plant's (RNGs included), the autopilot's, the schedules
+    /// and the cost sums.
+    pub fn snapshot(&self) -> FlightState {
+        FlightState {
+            jet_speed_mps: self.setup.jet_speed_mps.clone(),
+            slope_deg: self.setup.slope_deg.clone(),
+            turbulence: self.setup.turbulence,
+            plant: self.plant.snapshot(),
+            autopilot: self.autopilot,
+            last_commands: self.last_commands,
+            window: self.window,
+            total: self.total,
+            ended: self.ended,
+        }
+    }
+
+    /// Continue from `s` (a [`Flight::snapshot`] of a flight of the same configuration) bit for
+    /// bit; a state of another controller or sensor configuration is refused and changes
+    /// nothing.
+    pub fn restore(&mut self, s: &FlightState) -> Result<(), FlightError> {
+        if s.autopilot.config() != &self.setup.controller {
+            return Err(FlightError::Config(ConfigError::new(
+                "state",
+                "it was taken of a flight with another controller configuration (controller.toml)",
+            )));
+        }
+        self.plant.restore(&s.plant)?;
+        self.setup.jet_speed_mps = s.jet_speed_mps.clone();
+        self.setup.slope_deg = s.slope_deg.clone();
+        self.setup.turbulence = s.turbulence;
+        self.autopilot = s.autopilot;
+        self.last_commands = s.last_commands;
+        self.window = s.window;
+        self.total = s.total;
+        self.ended = s.ended;
+        Ok(())
     }
 
     /// Refuse setpoints outside the jet, in solids or non-finite; the flight is unchanged then.

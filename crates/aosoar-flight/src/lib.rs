@@ -7,11 +7,14 @@ pub mod batch;
 pub mod cost;
 pub mod episode;
 pub mod flight;
+pub mod observation;
 pub mod schedule;
+pub mod state;
 pub mod task;
 
 pub use cost::{CostGains, CostTerms};
-pub use episode::{Decision, Episode, INFO_FIELDS, INFO_LEN, OBSERVATION_LEN};
+pub use episode::{Decision, Episode, EpisodeOptions, INFO_FIELDS, INFO_LEN};
 pub use flight::{Flight, FlightError, Sample, Setup};
+pub use observation::{OBSERVATION_FIELDS, OBSERVATION_LEN};
 pub use schedule::Schedule;
 pub use task::Task;

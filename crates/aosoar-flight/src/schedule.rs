@@ -3,7 +3,7 @@
 
 use aosoar_config::ConfigError;
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Schedule {
     /// (time s, value) knots, time non-decreasing.
     knots: Vec<(f64, f64)>,
@@ -36,7 +36,12 @@ impl Schedule {
                 return Err(ConfigError::new(
                     format!("{key}[{i}]"),
                     format!("{v} is outside the allowed range [{min}, {max}]"),
-                ));
+                )
+                .allowing(aosoar_config::Allowed::Range {
+                    min,
+                    max,
+                    min_exclusive: false,
+                }));
             }
             if i > 0 && *t < knots[i - 1].0 {
                 return Err(ConfigError::new(

@@ -3,6 +3,7 @@
 //! decision period, and the AOSearch cost's gains. Selected by name or by a path to a TOML file.
 
 use crate::cost::CostGains;
+use crate::observation::ObservationParams;
 use crate::schedule::Schedule;
 use aosoar_config::TunnelGeometry;
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
@@ -95,6 +96,10 @@ pub struct Task {
     pub start: Start,
     pub search_region: SearchRegion,
     pub cost: TaskCost,
+    /// The observation's bounds that no other file gives; without the table, those of the
+    /// configuration folder's `observation.toml` ([`Task::load_in`]), else the built-in one.
+    #[serde(default)]
+    pub observation: Option<ObservationParams>,
 }
 
 impl SearchRegion {
@@ -178,13 +183,36 @@ impl Task {
     /// among the built-ins.
     pub fn load_in(name_or_path: &str, config_dir: Option<&Path>) -> Result<Self, ConfigError> {
         let bare = !name_or_path.contains(['/', '\\', '.']);
-        if let Some(dir) = config_dir.filter(|_| bare) {
-            let path = dir.join("tasks").join(format!("{name_or_path}.toml"));
-            if path.is_file() {
-                return Self::load(&path.display().to_string());
+        let mut task = match config_dir.filter(|_| bare) {
+            Some(dir)
+                if dir
+                    .join("tasks")
+                    .join(format!("{name_or_path}.toml"))
+                    .is_file() =>
+            {
+                let path = dir.join("tasks").join(format!("{name_or_path}.toml"));
+                Self::load(&path.display().to_string())?
             }
+            _ => Self::load(name_or_path)?,
+        };
+        if let Some(path) = config_dir
+            .map(|d| d.join("observation.toml"))
+            .filter(|p| task.observation.is_none() && p.is_file())
+        {
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                ConfigError::new("", format!("cannot read the file: {e}")).in_file(&path)
+            })?;
+            task.observation = Some(ObservationParams::from_str(
+                &text,
+                &path.display().to_string(),
+            )?);
         }
-        Self::load(name_or_path)
+        Ok(task)
+    }
+
+    /// The observation's bounds of this task ([`Task::observation`]).
+    pub fn observation_params(&self) -> ObservationParams {
+        self.observation.unwrap_or_default()
     }
 
     /// A built-in task by name, or a TOML file by path. An unknown name lists the known ones.
@@ -325,7 +353,9 @@ impl Task {
             0.0,
             100.0,
         )?;
-        Ok(())
+        self.observation
+            .map_or(Ok(()), |o| o.validate())
+            .map_err(|e| e.in_table("observation"))
     }
 
     pub fn cost_gains(&self) -> CostGains {

@@ -60,7 +60,7 @@ pub struct BoxPart {
 }
 
 /// The static (or, for the ramp, slowly rotating) things the aircraft can hit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Obstacle {
     /// The hall floor, z = -lip_height_m.
     Floor,

@@ -16,7 +16,7 @@ pub struct ActuatorCommand {
 }
 
 /// The actuators' state: what the surfaces and the motor are actually doing.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Actuators {
     pub surfaces: Surfaces,
     /// The throttle the propulsion reads (0..1).

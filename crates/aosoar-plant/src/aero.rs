@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 
 /// Control-surface deflections, rad. Positive: trailing edge down (elevator, ailerons), trailing
 /// edge left (rudder) — so +elevator pitches down, +left/-right aileron rolls right.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Surfaces {
     pub elevator: f64,
     pub aileron_left: f64,

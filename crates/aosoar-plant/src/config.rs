@@ -76,7 +76,7 @@ pub struct ActuatorParams {
     pub motor_time_constant_s: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorParams {
     pub gyro_noise_rad_s: f64,

@@ -19,7 +19,7 @@ use std::sync::Arc;
 pub const JET_SPEED_RANGE_MPS: (f64, f64) = (0.0, 30.0);
 
 /// Why a flight ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FlightEnd {
     /// The aircraft touched an obstacle (its name in `Obstacle::name`).
     Crash(Obstacle),
@@ -50,7 +50,7 @@ pub struct InitialState {
 }
 
 /// What the wind did at the aircraft on the last tick (truth, for logs and tests).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WindAtAircraft {
     pub mean_t: Vector3<f64>,
     /// The gust the airframe feels (u and w span-averaged over the wing).
@@ -82,6 +82,24 @@ pub struct Plant {
     readings: SensorReadings,
     ended: Option<FlightEnd>,
     dt_s: f64,
+}
+
+/// Everything of a [`Plant`] that changes as it flies (its configuration and the geometry and
+/// wind built from it stay with the plant): [`Plant::snapshot`] and [`Plant::restore`].
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct PlantState {
+    sensors: crate::sensors::Sensors,
+    turbulence: Dryden,
+    turbulence_enabled: bool,
+    state: RigidBodyState,
+    actuators: Actuators,
+    time_s: f64,
+    jet_speed_mps: f64,
+    slope_deg: f64,
+    wind_at_aircraft: WindAtAircraft,
+    readings: SensorReadings,
+    ended: Option<FlightEnd>,
+    wind_blended: bool,
 }
 
 /// Rotation of the air as the aircraft feels it, body axes (Etkin & Reid, "Dynamics of Flight",
@@ -183,6 +201,58 @@ impl Plant {
                 .steady_rev_per_s(self.actuators.throttle, v);
         }
         self.readings = self.read_sensors(&air, None);
+        Ok(())
+    }
+
+    /// The plant's changing state, RNGs included.
+    pub fn snapshot(&self) -> PlantState {
+        PlantState {
+            sensors: self.sensors.clone(),
+            turbulence: self.turbulence.clone(),
+            turbulence_enabled: self.turbulence_enabled,
+            state: self.state,
+            actuators: self.actuators,
+            time_s: self.time_s,
+            jet_speed_mps: self.jet_speed_mps,
+            slope_deg: self.slope_deg,
+            wind_at_aircraft: self.wind_at_aircraft,
+            readings: self.readings,
+            ended: self.ended,
+            wind_blended: self.wind.is_blended(),
+        }
+    }
+
+    /// Continue from `s` (a [`Plant::snapshot`] of a plant of the same configuration): the flight
+    /// goes on bit for bit as the snapshotted one would. A state of another sensor configuration
+    /// is refused.
+    pub fn restore(&mut self, s: &PlantState) -> Result<(), ConfigError> {
+        if s.sensors.params() != &self.config.aircraft.sensors {
+            return Err(ConfigError::new(
+                "state",
+                "it was taken of a plant with other sensors (aircraft.toml [sensors])",
+            ));
+        }
+        if !s.state.is_finite() && s.ended.is_none() {
+            return Err(ConfigError::new("state", "a flying state must be finite"));
+        }
+        check_conditions(s.jet_speed_mps, s.slope_deg)?;
+        if s.slope_deg != self.world.slope_deg() {
+            self.world.set_slope(s.slope_deg)?;
+        }
+        self.world.reset_cache();
+        self.wind
+            .restore(s.jet_speed_mps, s.slope_deg, s.wind_blended);
+        self.sensors = s.sensors.clone();
+        self.turbulence = s.turbulence.clone();
+        self.turbulence_enabled = s.turbulence_enabled;
+        self.state = s.state;
+        self.actuators = s.actuators;
+        self.time_s = s.time_s;
+        self.jet_speed_mps = s.jet_speed_mps;
+        self.slope_deg = s.slope_deg;
+        self.wind_at_aircraft = s.wind_at_aircraft;
+        self.readings = s.readings;
+        self.ended = s.ended;
         Ok(())
     }
 

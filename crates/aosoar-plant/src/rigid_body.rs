@@ -19,7 +19,7 @@ pub fn ned_to_tunnel(v: &Vector3<f64>) -> Vector3<f64> {
     tunnel_to_ned(v)
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RigidBodyState {
     /// Centre of gravity, tunnel frame, m.
     pub position_t: Vector3<f64>,

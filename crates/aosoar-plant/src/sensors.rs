@@ -11,7 +11,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::VecDeque;
 
 /// One tick's sensor outputs: everything an autopilot is allowed to see.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SensorReadings {
     /// Body rates, rad/s (FRD).
     pub gyro_rad_s: Vector3<f64>,
@@ -39,7 +39,7 @@ pub struct SensorTruth<'a> {
 }
 
 /// The sensor models' state.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Sensors {
     params: SensorParams,
     rng: Xoshiro256PlusPlus,
@@ -51,6 +51,10 @@ pub struct Sensors {
 }
 
 impl Sensors {
+    pub fn params(&self) -> &SensorParams {
+        &self.params
+    }
+
     pub fn new(params: &SensorParams, seed: u64) -> Self {
         let mut s = Self {
             params: params.clone(),

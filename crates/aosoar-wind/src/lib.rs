@@ -252,6 +252,29 @@ impl WindSampler {
         }
     }
 
+    /// Whether the two slope bins are blended into one field (the slope was set twice in a row
+    /// to the same value between bins): with [`WindSampler::restore`], the sampler's whole state
+    /// beside its conditions (the two ways of sampling agree only to rounding).
+    pub fn is_blended(&self) -> bool {
+        self.blended.is_some()
+    }
+
+    /// Put a sampler into the state of one whose last conditions were (`jet_speed_mps`,
+    /// `slope_deg`) and whose bins were `blended` or not: the sampling is then bit for bit the
+    /// same.
+    pub fn restore(&mut self, jet_speed_mps: f64, slope_deg: f64, blended: bool) {
+        if let WindSource::Builtin(_) = &self.source {
+            self.bin = None;
+            self.weight_b = 0.0;
+        }
+        self.set_conditions(jet_speed_mps, slope_deg);
+        if blended {
+            self.set_conditions(jet_speed_mps, slope_deg);
+        } else {
+            self.blended = None;
+        }
+    }
+
     /// Current jet speed, m/s.
     pub fn jet_speed(&self) -> f64 {
         self.jet_speed

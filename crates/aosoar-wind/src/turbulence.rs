@@ -45,7 +45,7 @@ pub struct Gust {
     pub rotation: [f64; 3],
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct Coeffs {
     airspeed: f64,
     a: f64,
@@ -83,7 +83,7 @@ pub fn span_average_factor(span_m: f64, length_m: f64) -> f64 {
 }
 
 /// Seeded Dryden gust generator; same seed, same sequence, bit for bit.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Dryden {
     rng: Xoshiro256PlusPlus,
     dt: f64,
