@@ -11,7 +11,6 @@ use numpy::{
     IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
     PyUntypedArrayMethods,
 };
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::HashMap;
@@ -30,9 +29,8 @@ struct Context {
     config_dir: Option<PathBuf>,
 }
 
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
+mod errors;
+use errors::{state_error, value_error};
 
 /// A configuration folder as the cache knows it: its path and its files' modification times, so
 /// that editing a file gives a fresh context.
@@ -569,6 +567,55 @@ fn load_task(
     Ok(task)
 }
 
+/// A condition from Python: a number (constant) or a sequence of (time s, value) knots.
+fn condition(v: &Bound<'_, PyAny>, key: &str) -> PyResult<aosoar_flight::task::Condition> {
+    use aosoar_flight::task::Condition;
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Condition::Constant(x));
+    }
+    v.extract::<Vec<[f64; 2]>>()
+        .map(Condition::Knots)
+        .map_err(|_| {
+            errors::config_error_as::<errors::ConfigError>(&aosoar_config::ConfigError::new(
+                format!("options.{key}"),
+                "must be a number or a list of (time_s, value) knots",
+            ))
+        })
+}
+
+/// A reset's options (already checked for their names by the Python side) as the episode's.
+#[allow(clippy::too_many_arguments)]
+fn episode_options(
+    jet_speed_mps: Option<&Bound<'_, PyAny>>,
+    slope_deg: Option<&Bound<'_, PyAny>>,
+    start_position_m: Option<[f64; 3]>,
+    standby: Option<(f64, f64)>,
+    turbulence_seed: Option<u64>,
+) -> PyResult<aosoar_flight::EpisodeOptions> {
+    use aosoar_flight::task::Start;
+    let start = match (start_position_m, standby) {
+        (Some(position_m), None) => Some(Start::Position { position_m }),
+        (None, Some((standby_throttle_pct, standby_ahead_of_edge_m))) => Some(Start::Standby {
+            standby_throttle_pct,
+            standby_ahead_of_edge_m,
+        }),
+        (None, None) => None,
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "options: a start position and a standby start exclude each other",
+            ));
+        }
+    };
+    Ok(aosoar_flight::EpisodeOptions {
+        jet_speed_mps: jet_speed_mps
+            .map(|v| condition(v, "jet_speed_mps"))
+            .transpose()?,
+        slope_deg: slope_deg.map(|v| condition(v, "slope_deg")).transpose()?,
+        start,
+        turbulence_seed,
+    })
+}
+
 /// One environment's Rust side: a task and the episode being flown. Python's `AOSoarEnv` wraps it;
 /// each `step` crosses the boundary once per decision, the 500 Hz loop runs with the GIL released.
 #[pyclass(module = "aosoar_env._core")]
@@ -631,33 +678,47 @@ impl EnvCore {
         })
     }
 
-    /// Start an episode from `seed`: (observation, info).
     /// Start the episode of `seed`, or without one the next of the stream the last seeded reset
-    /// started (the batch's rule for its envs' later episodes).
-    #[pyo3(signature = (seed=None))]
+    /// started (the batch's rule for its envs' later episodes); the options change its
+    /// conditions (`aosoar_flight::EpisodeOptions`). Returns (observation, info).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (seed=None, jet_speed_mps=None, slope_deg=None, start_position_m=None, standby=None, turbulence_seed=None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         seed: Option<u64>,
+        jet_speed_mps: Option<&Bound<'py, PyAny>>,
+        slope_deg: Option<&Bound<'py, PyAny>>,
+        start_position_m: Option<[f64; 3]>,
+        standby: Option<(f64, f64)>,
+        turbulence_seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let options = episode_options(
+            jet_speed_mps,
+            slope_deg,
+            start_position_m,
+            standby,
+            turbulence_seed,
+        )?;
         let mut seeds = match seed {
             Some(s) => aosoar_flight::batch::EpisodeSeeds::after(s),
             None => self
                 .seeds
                 .clone()
-                .ok_or_else(|| value_error("reset(): the first reset needs a seed"))?,
+                .ok_or_else(|| state_error("reset(): the first reset needs a seed"))?,
         };
         let seed = seed.unwrap_or_else(|| seeds.next_seed());
         let (task, ctx, turbulence) = (&self.task, self.ctx.clone(), self.turbulence);
         let episode = py
             .detach(|| {
-                aosoar_flight::Episode::new(
+                aosoar_flight::Episode::with_options(
                     task,
                     ctx.config.clone(),
                     ctx.controller,
                     ctx.builtin.clone(),
                     seed,
                     turbulence,
+                    &options,
                 )
             })
             .map_err(value_error)?;
@@ -689,7 +750,7 @@ impl EnvCore {
         let episode = self
             .episode
             .as_mut()
-            .ok_or_else(|| value_error("step() before reset(): call reset() first"))?;
+            .ok_or_else(|| state_error("step() before reset(): call reset() first"))?;
         let mode = if absolute {
             aosoar_flight::episode::ActionMode::Absolute
         } else {
@@ -746,7 +807,7 @@ impl EnvCore {
         let e = self
             .episode
             .as_ref()
-            .ok_or_else(|| value_error("reset() first"))?;
+            .ok_or_else(|| state_error("reset() first"))?;
         samples_dict(py, &[e.flight().sample()])
     }
 
@@ -755,7 +816,7 @@ impl EnvCore {
         self.episode
             .as_ref()
             .map(|e| e.region())
-            .ok_or_else(|| value_error("reset() first"))
+            .ok_or_else(|| state_error("reset() first"))
     }
 
     /// The top edge now, (x, z).
@@ -763,7 +824,7 @@ impl EnvCore {
         let e = self
             .episode
             .as_ref()
-            .ok_or_else(|| value_error("reset() first"))?;
+            .ok_or_else(|| state_error("reset() first"))?;
         Ok(self
             .ctx
             .config
@@ -776,7 +837,77 @@ impl EnvCore {
         self.episode
             .as_ref()
             .map(|e| e.flight().setpoint())
-            .ok_or_else(|| value_error("reset() first"))
+            .ok_or_else(|| state_error("reset() first"))
+    }
+
+    /// The env's whole state as bytes (`aosoar_flight::state`): the episode (RNGs included) and
+    /// the stream of its later episodes' seeds.
+    fn get_state<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        let state = aosoar_flight::state::EnvState {
+            task: self.task.name.clone(),
+            episode: self.episode.as_ref().map(|e| e.snapshot()),
+            seeds: self.seeds.clone(),
+            trace_ticks: self.trace_ticks,
+        };
+        pyo3::types::PyBytes::new(py, &state.to_bytes())
+    }
+
+    /// Continue from `state` (`get_state()` of an env of the same task and configuration): the
+    /// env then flies on bit for bit as the one it was taken of. Refused (`StateError`), and
+    /// nothing changed, for bytes of another task, configuration or version.
+    fn set_state(&mut self, py: Python<'_>, state: &[u8]) -> PyResult<()> {
+        let s = aosoar_flight::state::EnvState::from_bytes(state).map_err(state_error)?;
+        if s.task != self.task.name {
+            return Err(state_error(format!(
+                "state: taken of task {:?}, this env flies {:?}",
+                s.task, self.task.name
+            )));
+        }
+        let episode = match &s.episode {
+            None => None,
+            Some(es) => {
+                // The static parts (configuration, geometry, wind) come from this env; the
+                // state fills in what changes.
+                let (task, ctx, turbulence) = (&self.task, self.ctx.clone(), self.turbulence);
+                let mut e = match self.episode.take() {
+                    Some(e) => e,
+                    None => py
+                        .detach(|| {
+                            aosoar_flight::Episode::new(
+                                task,
+                                ctx.config.clone(),
+                                ctx.controller,
+                                ctx.builtin.clone(),
+                                0,
+                                turbulence,
+                            )
+                        })
+                        .map_err(value_error)?,
+                };
+                let restored = e.restore(es);
+                if let Err(err) = restored {
+                    self.episode = Some(e);
+                    return Err(match err {
+                        aosoar_flight::FlightError::Config(c) => state_error(c.to_string()),
+                        other => value_error(other),
+                    });
+                }
+                Some(e)
+            }
+        };
+        self.episode = episode;
+        self.seeds = s.seeds;
+        self.trace_ticks = s.trace_ticks;
+        self.trace.clear();
+        Ok(())
+    }
+
+    /// The observation space's (low, high) bounds (`aosoar_flight::observation::bounds`).
+    #[getter]
+    fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let (lo, hi) =
+            aosoar_flight::observation::bounds(&self.task, &self.ctx.config, &self.ctx.controller);
+        (lo.to_vec(), hi.to_vec())
     }
 
     #[getter]
@@ -870,26 +1001,51 @@ impl VecEnvCore {
         Ok(Self { batch })
     }
 
-    /// Reset all envs into `obs` (n x OBSERVATION_LEN, float32): env i with seed + i, or without a seed each
-    /// with the next seed of its own stream.
+    /// Reset the envs `mask` selects (all without one) into their rows of `obs` (n x
+    /// OBSERVATION_LEN, float32): env i with `seeds[i]`, or where that is None the next seed of
+    /// its own stream; the options change the conditions of the episodes started here.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (seeds, obs, mask=None, jet_speed_mps=None, slope_deg=None, start_position_m=None, standby=None, turbulence_seed=None))]
     fn reset(
         &mut self,
         py: Python<'_>,
-        seed: Option<u64>,
+        seeds: Vec<Option<u64>>,
         mut obs: numpy::PyReadwriteArray2<'_, f32>,
+        mask: Option<Vec<bool>>,
+        jet_speed_mps: Option<&Bound<'_, PyAny>>,
+        slope_deg: Option<&Bound<'_, PyAny>>,
+        start_position_m: Option<[f64; 3]>,
+        standby: Option<(f64, f64)>,
+        turbulence_seed: Option<u64>,
     ) -> PyResult<()> {
+        let options = episode_options(
+            jet_speed_mps,
+            slope_deg,
+            start_position_m,
+            standby,
+            turbulence_seed,
+        )?;
         let obs = obs.as_slice_mut().map_err(value_error)?;
-        check_sizes(&[(
-            "obs",
-            obs.len(),
-            self.batch.len() * aosoar_flight::episode::OBSERVATION_LEN,
-        )])?;
+        let n = self.batch.len();
+        check_sizes(&[
+            (
+                "obs",
+                obs.len(),
+                n * aosoar_flight::episode::OBSERVATION_LEN,
+            ),
+            ("seeds", seeds.len(), n),
+            ("mask", mask.as_ref().map_or(n, Vec::len), n),
+        ])?;
         let batch = &mut self.batch;
-        py.detach(|| match seed {
-            Some(s) => batch.reset(s, obs),
-            None => batch.reset_next(obs),
-        })
-        .map_err(value_error)
+        py.detach(|| batch.reset_envs(&seeds, mask.as_deref(), &options, obs))
+            .map_err(value_error)
+    }
+
+    /// The observation space's (low, high) bounds, the same for every env.
+    #[getter]
+    fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let (lo, hi) = self.batch.observation_bounds();
+        (lo.to_vec(), hi.to_vec())
     }
 
     /// Step all envs with `actions` (n x 2, float64) into the output arrays.
@@ -1023,12 +1179,17 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fly, m)?)?;
     m.add_function(wrap_pyfunction!(task_names, m)?)?;
     m.add_function(wrap_pyfunction!(task_settings, m)?)?;
+    errors::add_to(m)?;
     m.add_class::<EnvCore>()?;
     m.add_class::<VecEnvCore>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // The numbers of an env's `info`, in order: (name, entries), as the vector envs' rows hold them.
     m.add("INFO_FIELDS", aosoar_flight::INFO_FIELDS.to_vec())?;
-    // The length of an observation (`aosoar_env.env.OBSERVATION_NAMES` names its entries).
+    // The entries of an observation, in order: (name, unit).
+    m.add(
+        "OBSERVATION_FIELDS",
+        aosoar_flight::OBSERVATION_FIELDS.to_vec(),
+    )?;
     m.add("OBSERVATION_LEN", aosoar_flight::OBSERVATION_LEN)?;
     Ok(())
 }
