@@ -21,6 +21,8 @@ $(STAMP): requirements-dev.txt pyproject.toml
 build: $(STAMP)
 	$(CARGO_ENV) VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --release --quiet
+	@# The start-up hook that registers AOSoar-v0 in every process (a wheel installs it itself).
+	$(PYTHON) -c "import shutil, sysconfig; shutil.copy('aosoar_env_gymnasium.pth', sysconfig.get_paths()['purelib'])"
 	$(PYTHON) -c "import aosoar_env._core"
 
 demo: build

@@ -1,7 +1,8 @@
 """AOSoar: autonomous orographic soaring of a micro air vehicle in a simulated wind tunnel.
 
 The physics lives in Rust (``aosoar_env._core``); this package is its Python face.
-See ``aosoar_env.physics`` for the plant's research API.
+See ``aosoar_env.physics`` for the plant's research API, ``gymnasium.make("AOSoar-v0")`` for the
+environment (registered in any process where the package is installed, no import needed).
 
 Frames and units: positions in the *tunnel frame* (origin at the nozzle exit plane, on the
 jet's centre line, at the height of the nozzle's lower lip; x upstream into the wind, z up,
@@ -9,16 +10,18 @@ y to the left seen from an aircraft facing the wind), metres, seconds, m/s; angl
 where a name ends in ``_deg``.
 """
 
-import gymnasium as _gym
+import importlib as _importlib
 
-from . import control, physics, vector
+from . import _gym_plugin
 
-__all__ = ["control", "physics", "vector"]
+_gym_plugin.install()
 
-if "AOSoar-v0" not in _gym.registry:
-    _gym.register(
-        id="AOSoar-v0",
-        entry_point="aosoar_env.env:AOSoarEnv",
-        vector_entry_point="aosoar_env.vector:AOSoarVectorEnv",
-    )
+__all__ = ["control", "errors", "physics", "vector"]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # The submodules load on first use: the start-up hook imports this package in every process.
+    if name in __all__:
+        return _importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -8,6 +8,8 @@ import numbers
 import os
 import warnings
 
+from .errors import AOSoarError
+
 
 def whole_number(value, name: str, minimum: int, maximum: int = 2**64 - 1) -> int:
     """``value`` as an int if it is a whole number in ``[minimum, maximum]``, else ValueError."""
@@ -17,9 +19,9 @@ def whole_number(value, name: str, minimum: int, maximum: int = 2**64 - 1) -> in
         or not math.isfinite(value)
         or value != int(value)
     ):
-        raise ValueError(f"{name}: {value!r} is not a whole number")
+        raise AOSoarError(f"{name}: {value!r} is not a whole number")
     if not minimum <= int(value) <= maximum:
-        raise ValueError(f"{name}: {value!r} is outside the allowed range [{minimum}, {maximum}]")
+        raise AOSoarError(f"{name}: {value!r} is outside the allowed range [{minimum}, {maximum}]")
     return int(value)
 
 
@@ -28,18 +30,18 @@ def seed_value(seed, name: str = "seed", count: int = 1) -> int:
     ``seed + i`` within the core's unsigned 64-bit seeds, else ValueError (rather than wrapping
     round to a seed already in use)."""
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise ValueError(f"{name}: {seed!r} must be one integer")
+        raise AOSoarError(f"{name}: {seed!r} must be one integer")
     top = 2**64 - count
     if not 0 <= int(seed) <= top:
         what = "" if count == 1 else f" (env i gets {name} + i, {count} envs)"
-        raise ValueError(f"{name}: {seed!r} is outside the allowed range [0, {top}]{what}")
+        raise AOSoarError(f"{name}: {seed!r} is outside the allowed range [0, {top}]{what}")
     return int(seed)
 
 
 # The TOML files a configuration folder may hold (a copy of ``configs/``); ``tasks/`` is a folder.
 CONFIG_FILES = (
     "aircraft.toml", "tunnel.toml", "wind.toml", "simulation.toml", "controller.toml",
-    "aosearch.toml", "train_ppo.toml", "train_sac.toml",
+    "observation.toml", "aosearch.toml", "train_ppo.toml", "train_sac.toml",
 )  # fmt: skip
 
 

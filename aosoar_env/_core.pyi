@@ -6,10 +6,24 @@ import numpy.typing as npt
 __version__: str
 # The numbers of an env's `info`, in order: (name, entries).
 INFO_FIELDS: list[tuple[str, int]]
-# The length of an observation (22; `aosoar_env.env.OBSERVATION_NAMES` names its entries).
+# The entries of an observation, in order: (name, unit).
+OBSERVATION_FIELDS: list[tuple[str, str]]
 OBSERVATION_LEN: int
 
 _F = npt.NDArray[np.float64]
+# A condition of a reset's options: a number, or (time s, value) knots.
+_Condition = float | list[tuple[float, float]]
+
+class AOSoarError(ValueError): ...
+
+class ConfigError(AOSoarError):
+    file: str | None
+    key: str
+    allowed: tuple[float, float] | list[str] | None
+
+class FieldError(ConfigError): ...
+class SetpointError(AOSoarError): ...
+class StateError(AOSoarError): ...
 
 def sink_rate(airspeed: _F, config: str | None = None) -> _F: ...
 def wind(
@@ -88,8 +102,18 @@ class EnvCore:
     ) -> None: ...
     # The observation: float32, shape (OBSERVATION_LEN,).
     def reset(
-        self, seed: int | None = None
+        self,
+        seed: int | None = None,
+        jet_speed_mps: _Condition | None = None,
+        slope_deg: _Condition | None = None,
+        start_position_m: list[float] | None = None,
+        standby: tuple[float, float] | None = None,
+        turbulence_seed: int | None = None,
     ) -> tuple[npt.NDArray[np.float32], dict[str, object]]: ...
+    def get_state(self) -> bytes: ...
+    def set_state(self, state: bytes) -> None: ...
+    @property
+    def observation_bounds(self) -> tuple[list[float], list[float]]: ...
     def step(
         self, a: float, b: float, absolute: bool = False
     ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, object]]: ...
@@ -128,7 +152,19 @@ class VecEnvCore:
         autoreset: str = "next_step",
     ) -> None: ...
     # `obs` and `final_obs`: float32, shape (num_envs, OBSERVATION_LEN), written in place.
-    def reset(self, seed: int | None, obs: npt.NDArray[np.float32]) -> None: ...
+    def reset(
+        self,
+        seeds: list[int | None],
+        obs: npt.NDArray[np.float32],
+        mask: list[bool] | None = None,
+        jet_speed_mps: _Condition | None = None,
+        slope_deg: _Condition | None = None,
+        start_position_m: list[float] | None = None,
+        standby: tuple[float, float] | None = None,
+        turbulence_seed: int | None = None,
+    ) -> None: ...
+    @property
+    def observation_bounds(self) -> tuple[list[float], list[float]]: ...
     def terminations(self) -> list[str | None]: ...
     def step(
         self,

@@ -20,13 +20,27 @@ Setpoints are then clipped to the search region and kept the task's `clearance_m
 ramp and, behind its top edge, above the ramp's plane extended; one outside the jet's core is
 ignored.
 
-Observation (``Box(float32, (22,))``), what the aircraft itself knows, never the wind:
+Observation (``Box(float32, (23,))``, ``OBSERVATION_FIELDS`` names every entry with its unit;
+``docs/env.md`` has the table with the bounds), what the aircraft itself knows, never the wind:
 motion-capture position x, y, z (m, tunnel frame); velocity estimate (m/s); roll, pitch, yaw
 estimate (rad); gyro p, q, r (rad/s); airspeed (m/s); the last throttle command (%); the last
 decision's mean throttle (%), |xdot|, |zdot| (m/s), |pitch rate| (rad/s); the setpoint x, y, z (m);
 the last decision's mean |pitch increment| the outer loop's WLS commanded (rad; the reference
-implementation's later AOSearch cost term, not in the reward; appended last, so that the entries
-before it keep their indices).
+implementation's later AOSearch cost term, not in the reward); the time left before the horizon
+(s). The bounds are finite, derived from the configuration (the hall, the search region, the
+controller's pitch limits, the horizon, ``configs/observation.toml``); every entry is clipped to
+them.
+
+Reset options (``reset(options={...})``; an unknown key raises ``ConfigError``) change the
+conditions of the episode that reset starts: ``jet_speed_mps`` and ``slope_deg`` (a number, or a
+schedule: a list of ``(time_s, value)`` knots), ``start`` (a position ``[x, y, z]`` in the
+tunnel frame, m, or ``{"standby_throttle_pct": p, "standby_ahead_of_edge_m": d}``), and
+``turbulence_seed`` (the seed of the turbulence and the sensors' noise).
+
+State: ``get_state()`` / ``set_state()`` carry the whole simulator state (RNGs included), and
+``pickle``, ``cloudpickle`` and ``copy.deepcopy`` use them: a copy flies on bit for bit as the
+original would. ``spec.max_episode_steps`` (made with ``gymnasium.make``) is the number of
+decisions to the task's horizon; the env truncates itself there (no ``TimeLimit`` on top).
 
 Termination: crash (with the obstacle's name in ``info["termination"]``) or leaving the jet or
 the hall. Truncation: at the end of the first decision reaching the task's horizon. Seeding:
@@ -41,6 +55,9 @@ is kept only when a render mode is set.
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import numbers
 import os
 
 import gymnasium as gym
@@ -49,17 +66,77 @@ from gymnasium import spaces
 
 from . import _core
 from ._args import config_folder, seed_value
+from .errors import AOSoarError, ConfigError, StateError
 
-OBSERVATION_NAMES = (
-    "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "airspeed",
-    "throttle_cmd_pct", "mean_throttle_pct", "mean_abs_xdot", "mean_abs_zdot",
-    "mean_abs_pitch_rate", "setpoint_x", "setpoint_y", "setpoint_z", "mean_abs_pitch_increment",
-)  # fmt: skip
-if len(OBSERVATION_NAMES) != _core.OBSERVATION_LEN:  # the extension and this list must agree
-    raise ImportError(
-        f"aosoar_env: the Rust core's observation has {_core.OBSERVATION_LEN} entries, "
-        f"OBSERVATION_NAMES {len(OBSERVATION_NAMES)}: rebuild the extension (maturin develop)"
-    )
+#: Every entry of the observation, in order: (name, unit), as the Rust core writes them.
+OBSERVATION_FIELDS: tuple[tuple[str, str], ...] = tuple(
+    (str(n), str(u)) for n, u in _core.OBSERVATION_FIELDS
+)
+OBSERVATION_NAMES: tuple[str, ...] = tuple(n for n, _ in OBSERVATION_FIELDS)
+
+#: The keys ``reset(options=...)`` takes (the vector env also ``reset_mask``).
+RESET_OPTIONS = ("jet_speed_mps", "slope_deg", "start", "turbulence_seed")
+STANDBY_KEYS = ("standby_throttle_pct", "standby_ahead_of_edge_m")
+
+
+def _option_error(key: str, message: str, allowed=None) -> ConfigError:
+    e = ConfigError(f"options.{key}: {message}")
+    e.file, e.key, e.allowed = None, f"options.{key}", allowed
+    return e
+
+
+def core_options(options: dict | None, extra: tuple[str, ...] = ()) -> dict:
+    """A reset's ``options`` as the Rust core's keyword arguments; an unknown key or a value of
+    the wrong kind raises :class:`~aosoar_env.errors.ConfigError` naming it (the values' ranges
+    are checked by the core, as a task's are). Keys in ``extra`` are left to the caller."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise AOSoarError(f"options: {options!r} is not a dict")
+    allowed = RESET_OPTIONS + extra
+    unknown = sorted(str(k) for k in options if k not in allowed)
+    if unknown:
+        raise _option_error(
+            unknown[0], f"unknown option; the options are {', '.join(allowed)}", list(allowed)
+        )
+    out = {}
+    for key in ("jet_speed_mps", "slope_deg"):
+        if key in options:
+            v = options[key]
+            if isinstance(v, numbers.Real) and not isinstance(v, bool):
+                out[key] = float(v)
+            else:
+                try:
+                    out[key] = [(float(t), float(x)) for t, x in v]
+                except (TypeError, ValueError):
+                    raise _option_error(
+                        key, f"{v!r} is not a number or a list of (time_s, value) knots"
+                    ) from None
+    if "start" in options:
+        start = options["start"]
+        if isinstance(start, dict):
+            missing = [k for k in STANDBY_KEYS if k not in start]
+            extra_keys = sorted(str(k) for k in start if k not in STANDBY_KEYS)
+            if missing or extra_keys:
+                raise _option_error(
+                    "start",
+                    f"a standby start takes {' and '.join(STANDBY_KEYS)}",
+                    list(STANDBY_KEYS),
+                )
+            out["standby"] = tuple(float(start[k]) for k in STANDBY_KEYS)
+        else:
+            try:
+                position = [float(v) for v in start]
+            except (TypeError, ValueError):
+                position = []
+            if len(position) != 3:
+                raise _option_error(
+                    "start", f"{start!r} is not a position [x, y, z] (m) or a standby dict"
+                )
+            out["start_position_m"] = position
+    if "turbulence_seed" in options:
+        out["turbulence_seed"] = seed_value(options["turbulence_seed"], "options.turbulence_seed")
+    return out
 
 
 RENDER_MODES = ("human", "rgb_array")
@@ -77,14 +154,20 @@ def task_cost_gains(
 def check_modes(action_mode: str, render_mode: str | None) -> None:
     """The env's and the vector env's shared argument checks."""
     if action_mode not in ("delta", "absolute"):
-        raise ValueError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
+        raise AOSoarError(f"action_mode: {action_mode!r} is not 'delta' or 'absolute'")
     if render_mode is not None and render_mode not in RENDER_MODES:
-        raise ValueError(f"render_mode: {render_mode!r} is not None, 'human' or 'rgb_array'")
+        raise AOSoarError(f"render_mode: {render_mode!r} is not None, 'human' or 'rgb_array'")
 
 
-def single_spaces(action_mode: str, region_from_edge) -> tuple[spaces.Box, spaces.Box]:
+def observation_space(bounds) -> spaces.Box:
+    """The observation space from the core's ``observation_bounds`` (low, high)."""
+    low, high = (np.asarray(b, np.float64).astype(np.float32) for b in bounds)
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+def single_spaces(action_mode: str, region_from_edge, bounds) -> tuple[spaces.Box, spaces.Box]:
     """(observation space, action space) of one env; absolute actions span the search region."""
-    observation = spaces.Box(-np.inf, np.inf, (len(OBSERVATION_NAMES),), np.float32)
+    observation = observation_space(bounds)
     if action_mode == "delta":
         return observation, spaces.Box(-1.0, 1.0, (2,), np.float32)
     (x0, x1), (z0, z1) = region_from_edge
@@ -96,6 +179,7 @@ class AOSoarEnv(gym.Env):
     """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility."""
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 4}
+    _spec = None
 
     def __init__(
         self,
@@ -110,6 +194,12 @@ class AOSoarEnv(gym.Env):
     ):
         check_modes(action_mode, render_mode)
         config = config_folder(config)
+        # What __init__ was given: a pickled env is made again from it, then its state restored.
+        self._init_kwargs = dict(
+            task=task, action_mode=action_mode, turbulence=turbulence,
+            decision_period_s=decision_period_s, horizon_s=horizon_s, config=config,
+            render_mode=render_mode,
+        )  # fmt: skip
         self._core = _core.EnvCore(
             os.fspath(task),
             bool(turbulence),
@@ -120,7 +210,7 @@ class AOSoarEnv(gym.Env):
         self.action_mode = action_mode
         self.render_mode = render_mode
         self.observation_space, self.action_space = single_spaces(
-            action_mode, self._core.region_from_edge
+            action_mode, self._core.region_from_edge, self._core.observation_bounds
         )
         self._reset_done = False
         self._ended = False
@@ -140,6 +230,27 @@ class AOSoarEnv(gym.Env):
             self._window = window_available(stacklevel=4)  # warns if there is none
             if self._window:
                 self._side_view()  # opens the window now
+
+    @property
+    def spec(self):
+        """The ``EnvSpec`` ``gymnasium.make`` gave (None if made directly), with
+        ``max_episode_steps`` the decisions to this task's horizon."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value) -> None:
+        if value is not None and value.max_episode_steps is None:
+            value = dataclasses.replace(value, max_episode_steps=self.max_episode_steps)
+        self._spec = value
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Decisions from the start to the horizon, where the env truncates."""
+        return math.ceil(self._core.horizon_s / self._core.decision_period_s - 1e-9)
+
+    @property
+    def horizon_s(self) -> float:
+        return self._core.horizon_s
 
     @property
     def task_name(self) -> str:
@@ -170,19 +281,29 @@ class AOSoarEnv(gym.Env):
         return self._core.soared_throttle_pct
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode: that of ``seed``; without one, the next of the stream the last seeded
-        reset started (the rule by which a vector env's envs draw their later episodes, so env i
-        of a vector env seeded s equals this env seeded s + i through every episode), or, before
-        any seeded reset, one drawn from ``np_random``. ``options`` are not used."""
+        """Start an episode.
+
+        Args:
+            seed: the episode's seed; without one, the next of the stream the last seeded reset
+                started (the rule by which a vector env's envs draw their later episodes, so env
+                i of a vector env seeded s equals this env seeded s + i through every episode),
+                or, before any seeded reset, one drawn from ``np_random``.
+            options: change this episode's conditions (the module's docs list the keys); the
+                draws from the seed are the same with and without them.
+
+        Returns:
+            ``(observation, info)``.
+        """
         if seed is not None:
             seed = seed_value(seed)
+        kwargs = core_options(options)
         super().reset(seed=seed)
         if seed is not None:
-            obs, info = self._core.reset(seed)
+            obs, info = self._core.reset(seed, **kwargs)
         elif self._seeded:
-            obs, info = self._core.reset(None)
+            obs, info = self._core.reset(None, **kwargs)
         else:
-            obs, info = self._core.reset(int(self.np_random.integers(0, 2**63 - 1)))
+            obs, info = self._core.reset(int(self.np_random.integers(0, 2**63 - 1)), **kwargs)
         self._seeded = True
         self._reset_done = True
         self._ended = False
@@ -194,13 +315,13 @@ class AOSoarEnv(gym.Env):
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (2,):
-            raise ValueError(f"action: expected shape (2,), got {np.shape(action)}")
+            raise AOSoarError(f"action: expected shape (2,), got {np.shape(action)}")
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"action: {a} is not finite")
+            raise AOSoarError(f"action: {a} is not finite")
         if not self._reset_done:
-            raise ValueError("step() before reset(): call reset() first")
+            raise StateError("step() before reset(): call reset() first")
         if self._ended:
-            raise ValueError(
+            raise StateError(
                 "step() after the episode ended (terminated or truncated): call reset() first"
             )
         a = np.clip(a, self.action_space.low, self.action_space.high)
@@ -212,6 +333,47 @@ class AOSoarEnv(gym.Env):
                 self._track.add_ticks(ticks["time"], ticks["x"], ticks["z"])
             self._record(out[4])
         return out
+
+    def get_state(self) -> dict:
+        """The env's whole state: the simulator's (``"core"``, bytes: the episode with the RNGs of
+        the turbulence and the sensors, and the stream of the later episodes' seeds) and this
+        wrapper's (``np_random``, where the episode is). For :meth:`set_state` of an env of the
+        same task and configuration (made with the same arguments)."""
+        return {
+            "core": self._core.get_state(),
+            "np_random": None if self._np_random is None else self._np_random.bit_generator.state,
+            "reset_done": self._reset_done,
+            "ended": self._ended,
+            "seeded": self._seeded,
+            "termination": self._termination,
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Continue from ``state`` (:meth:`get_state`): the env then flies on bit for bit as the
+        one it was taken of. Raises :class:`~aosoar_env.errors.StateError`, changing nothing, for
+        a state of another task, configuration or version. The rendering's recent track starts
+        afresh."""
+        try:
+            core, rng = state["core"], state["np_random"]
+            flags = [bool(state[k]) for k in ("reset_done", "ended", "seeded")]
+        except (KeyError, TypeError):
+            raise StateError("state: not an AOSoarEnv.get_state() dict") from None
+        self._core.set_state(bytes(core))
+        if rng is not None:
+            self._np_random = np.random.Generator(np.random.PCG64())
+            self._np_random.bit_generator.state = rng
+        self._reset_done, self._ended, self._seeded = flags
+        self._termination = state.get("termination")
+        if self._track is not None:
+            self._track.clear()
+
+    def __getstate__(self) -> dict:
+        return {"init": self._init_kwargs, "state": self.get_state(), "spec": self._spec}
+
+    def __setstate__(self, pickled: dict) -> None:
+        self.__init__(**pickled["init"])
+        self.set_state(pickled["state"])
+        self._spec = pickled["spec"]
 
     def _record(self, info: dict) -> None:
         """Track bookkeeping for rendering, after a reset or a step."""
@@ -239,7 +401,7 @@ class AOSoarEnv(gym.Env):
             gym.logger.warn("render() without a render_mode: pass render_mode='rgb_array'")
             return None
         if not self._reset_done:
-            raise ValueError("render() before reset(): call reset() first")
+            raise StateError("render() before reset(): call reset() first")
         if self.render_mode == "human" and not self._window:
             return None
         note = None if self._termination is None else f"ended: {self._termination}"

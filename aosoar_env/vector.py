@@ -4,7 +4,11 @@ All envs are one Rust batch, stepped in parallel threads with the GIL released, 
 arrays allocated once here. Semantics follow Gymnasium 1.x (``AutoresetMode.NEXT_STEP``, as in its
 ``CartPoleVectorEnv``): an env that terminated or truncated is reset by the next ``step``, which
 ignores that env's action and returns its first observation with reward 0. Seeding:
-``reset(seed=s)`` starts env i on the episode a single env gets from ``reset(seed=s + i)``.
+``reset(seed=s)`` starts env i on the episode a single env gets from ``reset(seed=s + i)``;
+``reset(seed=[s0, s1, ...])`` env i on that of ``s_i`` (None: the next of its own stream).
+``reset(options={"reset_mask": m, ...})`` resets only the envs where ``m`` is True (Gymnasium
+1.x's partial reset; the other envs' observations stay as they were, their infos masked out);
+the other options are a single env's (:mod:`aosoar_env.env`), for every env reset.
 """
 
 from __future__ import annotations
@@ -17,7 +21,8 @@ from gymnasium.vector.utils import batch_space
 
 from . import _core
 from ._args import config_folder, seed_value, whole_number
-from .env import OBSERVATION_NAMES, check_modes, single_spaces
+from .env import OBSERVATION_NAMES, check_modes, core_options, single_spaces
+from .errors import AOSoarError, StateError
 
 #: The numbers of an env's ``info`` in the order the Rust batch writes them: (name, entries).
 INFO_FIELDS: list[tuple[str, int]] = [(str(n), int(w)) for n, w in _core.INFO_FIELDS]
@@ -85,7 +90,7 @@ class NativeBatch:
         self.cost_gains = single.cost_gains
         self.soared_throttle_pct = single.soared_throttle_pct
         self.observation_space, self.action_space = single_spaces(
-            action_mode, single.region_from_edge
+            action_mode, single.region_from_edge, self.core.observation_bounds
         )
         n, n_obs = self.num_envs, len(OBSERVATION_NAMES)
         self.obs = np.zeros((n, n_obs), np.float32)
@@ -97,15 +102,37 @@ class NativeBatch:
         self._now = np.zeros((n, INFO_LEN), np.float64)
         self.reset_done = False
 
-    def reset(self, seed: int | None) -> None:
-        """Env i starts the episode a single env gets from ``reset(seed=seed + i)``; without a
-        seed (after a seeded reset) each env starts the next episode of its own stream, as a
-        single env's unseeded ``reset()`` does."""
-        if seed is None and not self.reset_done:
-            raise ValueError("reset(): the first reset needs a seed")
-        if seed is not None:
-            seed = seed_value(seed, count=self.num_envs)
-        self.core.reset(seed, self.obs)
+    def reset(
+        self,
+        seed: int | list | None,
+        mask: np.ndarray | None = None,
+        options: dict | None = None,
+    ) -> None:
+        """Env i starts the episode a single env gets from ``reset(seed=seed + i)``; with a list
+        of seeds, that of ``seed[i]`` (None: the next of its own stream); without a seed (after
+        a seeded reset) each env starts the next episode of its own stream, as a single env's
+        unseeded ``reset()`` does. ``mask``: only the envs where it is True; ``options``: a single
+        env's reset options, for every env reset here."""
+        kwargs = core_options(options)
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            if len(seed) != self.num_envs:
+                raise AOSoarError(f"seed: {len(seed)} seeds for {self.num_envs} envs")
+            seeds = [None if s is None else seed_value(s, f"seed[{i}]") for i, s in enumerate(seed)]
+        elif seed is not None:
+            base = seed_value(seed, count=self.num_envs)
+            seeds = [base + i for i in range(self.num_envs)]
+        else:
+            seeds = [None] * self.num_envs
+        if mask is not None:
+            mask = np.asarray(mask)
+            if mask.shape != (self.num_envs,) or mask.dtype != bool:
+                raise AOSoarError(
+                    f"reset_mask: expected a bool array of shape ({self.num_envs},), got"
+                    f" {mask.dtype} {mask.shape}"
+                )
+        if not self.reset_done and (mask is not None or any(s is None for s in seeds)):
+            raise StateError("reset(): the first reset needs a seed for every env and no mask")
+        self.core.reset(seeds, self.obs, None if mask is None else mask.tolist(), **kwargs)
         self.reset_done = True
 
     def check_actions(self, actions) -> np.ndarray:
@@ -113,11 +140,11 @@ class NativeBatch:
         wrong shape, a non-finite value or a step before reset raises ``ValueError``."""
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (self.num_envs, 2):
-            raise ValueError(f"actions: expected shape ({self.num_envs}, 2), got {a.shape}")
+            raise AOSoarError(f"actions: expected shape ({self.num_envs}, 2), got {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise ValueError("actions: not finite")
+            raise AOSoarError("actions: not finite")
         if not self.reset_done:
-            raise ValueError("step() before reset(): call reset() first")
+            raise StateError("step() before reset(): call reset() first")
         low, high = self.action_space.low, self.action_space.high
         return np.ascontiguousarray(np.clip(a, low, high))
 
@@ -194,28 +221,43 @@ class AOSoarVectorEnv(VectorEnv):
         """A decision "soared" below this mean throttle, %."""
         return self._batch.soared_throttle_pct
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Reset every env: env i as a single env reset with ``seed + i``; without a seed, each
-        with the next episode of its own stream (before any seeded reset, from a base drawn from
-        ``np_random``). Partial resets (``options["reset_mask"]``) and per-env seed lists are not
-        supported and raise ``ValueError``."""
-        if seed is not None:
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset the envs.
+
+        Args:
+            seed: one int: env i as a single env reset with ``seed + i``; a list: env i with
+                ``seed[i]`` (None: the next episode of its own stream); None: each env the next
+                episode of its own stream (before any seeded reset, from a base drawn from
+                ``np_random``).
+            options: a single env's reset options (for every env reset here), and
+                ``reset_mask``: a bool array, reset only the envs where it is True.
+
+        Returns:
+            ``(observations, infos)``; with a mask, the other envs' observations as they were
+            and their infos' ``_key`` masks False.
+        """
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        core_options(options)  # check the keys before anything changes
+        if seed is not None and not isinstance(seed, (list, tuple, np.ndarray)):
             seed = seed_value(seed, count=self.num_envs)
-        if options:
-            raise ValueError(f"options: {sorted(options)} are not supported (no partial resets)")
-        super().reset(seed=seed)
+        super().reset(seed=seed if isinstance(seed, int) else None)
         if seed is None and not self._batch.reset_done:
-            seed = int(self.np_random.integers(0, 2**63 - 1))
-        self._batch.reset(seed)
-        infos = self._infos(self._batch.current_info(), [None] * self.num_envs)
+            if mask is not None:
+                raise StateError("reset(): the first reset resets every env (no reset_mask)")
+            seed = int(self.np_random.integers(0, 2**63 - 1 - self.num_envs))
+        self._batch.reset(seed, mask=mask, options=options)
+        reset = np.ones(self.num_envs, bool) if mask is None else np.asarray(mask, bool)
+        infos = self._infos(self._batch.current_info(), [None] * self.num_envs, reset)
         return self._batch.obs.copy(), infos
 
-    def _infos(self, columns: dict[str, np.ndarray], ends: list[str | None]) -> dict:
+    def _infos(self, columns: dict[str, np.ndarray], ends: list[str | None], present=None) -> dict:
         """Gymnasium's vector ``infos``: every field of a single env's ``info`` for every env, each
         with its ``_key`` mask (all True: each env has an info at every step, as in
-        ``SyncVectorEnv``), ``termination`` an object array (None where the flight goes on)."""
+        ``SyncVectorEnv``; after a partial reset, the reset envs), ``termination`` an object
+        array (None where the flight goes on)."""
         infos = {}
-        everyone = np.ones(self.num_envs, bool)
+        everyone = np.ones(self.num_envs, bool) if present is None else np.asarray(present, bool)
         for name, col in columns.items():
             infos[name] = col
             infos[f"_{name}"] = everyone.copy()

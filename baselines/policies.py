@@ -9,7 +9,7 @@
 * ``"aosearch_ref"``: the reference implementation's later variant of it (its ``[reference]``);
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
   (trained on the 21-entry observation with 0.3 m delta steps: it reads the first 21 entries of
-  today's 22 and its actions are rescaled to the moves it learned, in an env whose
+  today's 23 and its actions are rescaled to the moves it learned, in an env whose
   ``max_step_m`` is 0.5 m; retrain it for the new entry and step);
 * a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
   a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
@@ -200,7 +200,8 @@ def _single_spaces(env):
 def _observation_prefix(trained, env_space) -> int | None:
     """The length of the trained observation if it is the first entries of the env's (entries
     are appended at the end, never moved: a model trained on the 21-entry observation reads
-    today's first 21), else None."""
+    today's first 21), its bounds holding the env's there (a model trained before the space had
+    finite bounds saw unbounded ones), else None."""
     from gymnasium import spaces
 
     if not (isinstance(trained, spaces.Box) and isinstance(env_space, spaces.Box)):
@@ -208,12 +209,10 @@ def _observation_prefix(trained, env_space) -> int | None:
     if len(trained.shape) != 1 or len(env_space.shape) != 1 or trained.dtype != env_space.dtype:
         return None
     n = trained.shape[0]
-    if n >= env_space.shape[0]:
+    if n > env_space.shape[0]:
         return None
-    same = np.array_equal(trained.low, env_space.low[:n]) and np.array_equal(
-        trained.high, env_space.high[:n]
-    )
-    return n if same else None
+    holds = np.all(trained.low <= env_space.low[:n]) and np.all(trained.high >= env_space.high[:n])
+    return n if holds else None
 
 
 def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
@@ -235,7 +234,8 @@ def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
             f"policy {spec!r} was trained with observations {m.observation_space} and actions "
             f"{m.action_space}; this env has {obs_space} and {act_space}"
         )
-    policy.obs_len = prefix
+    # The whole observation, only with wider bounds: nothing to cut.
+    policy.obs_len = None if prefix == obs_space.shape[0] else prefix
     if _env_setting(env, "action_mode") == "delta":
         trained_step = float((policy.record or {}).get("max_step_m", TRAINED_MAX_STEP_M))
         policy.action_scale = trained_step / float(_env_setting(env, "max_step_m"))

@@ -340,14 +340,14 @@ def test_a_model_trained_on_the_shorter_observation_and_smaller_step_acts_as_it_
     recorded = Trained(Model(22, env.action_space), record={"max_step_m": 0.5})
     recorded = _check_model_fits(recorded, env, "new")
     action, _ = recorded.predict(obs)
-    np.testing.assert_array_equal(recorded.model.seen, obs)
+    np.testing.assert_array_equal(recorded.model.seen, obs[:22])
     np.testing.assert_array_equal(action, [1.0, -0.5])
     # Absolute actions are places: never rescaled.
     absolute = gym.make("AOSoar-v0", task="no_ramp", action_mode="absolute")
     places = _check_model_fits(Trained(Model(21, absolute.action_space)), absolute, "abs")
     assert places.action_scale == 1.0 and places.obs_len == 21
     # An observation that is not a prefix of the env's, or other actions, are refused.
-    for model in (Model(23, env.action_space), Model(21, absolute.action_space)):
+    for model in (Model(24, env.action_space), Model(21, absolute.action_space)):
         with pytest.raises(ValueError, match="was trained with observations"):
             _check_model_fits(Trained(model), env, "bad")
 

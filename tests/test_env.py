@@ -31,7 +31,7 @@ def test_make_by_module_path_in_a_process_that_never_imported_the_package():
 
     code = (
         "import sys, gymnasium as gym\n"
-        "assert 'aosoar_env' not in sys.modules\n"
+        "assert 'aosoar_env.env' not in sys.modules\n"
         "e = gym.make('aosoar_env:AOSoar-v0', task='no_ramp')\n"
         "print(type(e.unwrapped).__name__)\n"
     )
@@ -54,15 +54,15 @@ def test_the_decision_s_cost_terms_are_means_over_its_ticks():
     e.close()
 
 
-def test_the_last_observation_entry_is_the_mean_pitch_increment_and_not_in_the_reward():
+def test_the_mean_pitch_increment_is_observed_and_not_in_the_reward():
     from aosoar_env.env import OBSERVATION_NAMES
 
-    assert len(OBSERVATION_NAMES) == 22 and OBSERVATION_NAMES[21] == "mean_abs_pitch_increment"
+    assert len(OBSERVATION_NAMES) == 23 and OBSERVATION_NAMES[21] == "mean_abs_pitch_increment"
     # The entries before it keep the indices of the 21-entry observation.
     assert OBSERVATION_NAMES.index("setpoint_z") == 20
     e = gym.make("AOSoar-v0", decision_period_s=1.0, horizon_s=4.0)
     obs, _ = e.reset(seed=1000)
-    assert obs.shape == (22,) and obs[21] == 0.0
+    assert obs.shape == (23,) and obs[21] == 0.0
     gains = e.unwrapped.cost_gains
     for action in ([0.0, 0.0], [1.0, -1.0], [-1.0, 1.0]):
         obs, reward, *_, info = e.step(np.array(action, np.float32))
@@ -269,12 +269,12 @@ def test_vector_env_infos_name_why_a_flight_ended():
     venv.close()
 
 
-def test_vector_env_refuses_what_it_does_not_support():
+def test_vector_env_refuses_seeds_that_are_not_whole_numbers():
     venv = gym.make_vec("AOSoar-v0", num_envs=2, task="no_ramp", decision_period_s=1.0)
     with pytest.raises(ValueError, match="one integer"):
-        venv.reset(seed=[1, 5])
-    with pytest.raises(ValueError, match="reset_mask"):
-        venv.reset(seed=0, options={"reset_mask": np.array([False, True])})
+        venv.reset(seed=1.5)
+    with pytest.raises(ValueError, match=r"seed\[1\]"):
+        venv.reset(seed=[1, 2.5])
     venv.close()
 
 
