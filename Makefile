@@ -1,6 +1,7 @@
 # Two commands set everything up on a fresh machine:
 #   make demo   - virtual environment, release build, the main job
 #   make test   - the same set-up, then the Rust and the Python tests
+#   make wheel-smoke - the two wheels installed in a fresh venv, run outside the checkout
 # Nothing depends on what happens to be installed by hand: the venv is built from PyPI here.
 
 VENV      := .venv
@@ -9,12 +10,15 @@ STAMP     := $(VENV)/.installed
 OUT       ?= out
 CARGO_ENV := CARGO_TERM_COLOR=never
 
-.PHONY: demo test build lint bench clean
+.PHONY: demo test build lint bench wheel-smoke clean
 
-$(STAMP): requirements-dev.txt pyproject.toml
+# The registry's packages, then the baselines (aosoar_baselines, editable: the package is
+# baselines/; their dependencies are the registry's packages, and aosoar-env is `build`).
+$(STAMP): requirements-dev.txt pyproject.toml baselines/pyproject.toml baselines/setup.py
 	python3 -m venv $(VENV)
 	$(PYTHON) -m pip install --quiet --upgrade pip
 	$(PYTHON) -m pip install --quiet -r requirements-dev.txt
+	$(PYTHON) -m pip install --quiet --no-deps -e baselines
 	touch $@
 
 # Release build of the extension into the venv (editable: the package is this folder).
@@ -24,7 +28,7 @@ build: $(STAMP)
 	$(PYTHON) -c "import aosoar_env._core"
 
 demo: build
-	$(PYTHON) -m aosoar_env.demo --out $(OUT)
+	$(PYTHON) -m aosoar_baselines.demo --out $(OUT)
 
 test: build
 	$(CARGO_ENV) cargo test --release --workspace --exclude aosoar-py
@@ -38,6 +42,11 @@ lint: $(STAMP)
 
 bench: build
 	$(CARGO_ENV) cargo bench --workspace --exclude aosoar-py
+
+# Both wheels (aosoar-env, aosoar-baselines) into a fresh venv outside the checkout, then
+# documented commands run there (.ci/wheel-smoke).
+wheel-smoke: $(STAMP)
+	$(CARGO_ENV) .ci/wheel-smoke
 
 clean:
 	rm -rf $(VENV) $(OUT)

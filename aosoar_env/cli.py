@@ -6,9 +6,15 @@
     aosoar fly --policy aosearch --per tick --every 10 --format parquet --out out/aosearch
     aosoar map --wind-speed 8.5 --slope-deg 23.2 --out out       # the excess-updraft map
     aosoar bench                                                 # env throughput
-    aosoar bench --policies aosearch aosearch_ref --task default # baselines.benchmark
+    aosoar bench --policies aosearch aosearch_ref --task default # the policies' benchmark
 
 (``python -m aosoar_env.cli ...`` does the same before the ``aosoar`` script is installed.)
+
+``hold`` and ``random`` are built in; the other policies and the policies' benchmark come from
+installed distributions through entry points (:mod:`aosoar_env.policy`; the group
+``aosoar_env.benchmarks`` for the benchmark): the ``aosoar-baselines`` distribution provides
+``aosearch``, ``aosearch_ref``, ``ppo``, ``sac``, stable-baselines3 ``.zip`` files and the
+benchmark.
 """
 
 from __future__ import annotations
@@ -21,6 +27,18 @@ import sys
 import numpy as np
 
 FORMATS = ("csv", "parquet")
+# The entry-point group whose ``policies`` entry is the policies' benchmark:
+# ``main(argv, prog=...) -> exit status`` (``aosoar bench --policies``).
+BENCHMARKS = "aosoar_env.benchmarks"
+
+
+def _policy_benchmark():
+    """The installed policies' benchmark's ``main``, or None."""
+    import importlib.metadata
+
+    for ep in importlib.metadata.entry_points(group=BENCHMARKS, name="policies"):
+        return ep.load()
+    return None
 
 
 def fly(
@@ -36,7 +54,7 @@ def fly(
     **env_kwargs,
 ) -> dict:
     """Fly one episode of ``task`` with ``policy`` (a spec of
-    :func:`baselines.policies.make_policy`) from ``seed``; write into ``out`` the flight log
+    :func:`aosoar_env.policy.make_policy`) from ``seed``; write into ``out`` the flight log
     (``flight.csv`` or ``flight.parquet``, ``per`` decision or tick, every ``every``-th), its
     time series (``time_series.png``) and track map (``track_map.png``) and, with ``frame``, the
     rendered side view at the end (``frame.png``). ``env_kwargs`` go to ``gym.make`` (e.g.
@@ -50,20 +68,21 @@ def fly(
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401  (registers AOSoar-v0)
-    from baselines.policies import make_policy
 
     from .flightlog import FlightLog
     from .plots import time_series, track_map
+    from .policy import factory
 
     if fmt not in FORMATS:
         raise ValueError(f"fmt: {fmt!r} is not one of {', '.join(FORMATS)}")
+    make_policy = factory(policy)  # an unknown policy raises before anything is written
     os.makedirs(out, exist_ok=True)
     render_mode = "rgb_array" if frame else None
     env = FlightLog(
         gym.make("AOSoar-v0", task=task, render_mode=render_mode, **env_kwargs), per, every
     )
     try:
-        agent = make_policy(policy, env, seed=seed)
+        agent = make_policy(os.fspath(policy), env, seed=seed)
         obs, info = env.reset(seed=seed)
         horizon = env.unwrapped._core.horizon_s
         throttle, cost, first_soared = [], [], None
@@ -158,8 +177,9 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument(
         "--policy",
         default="hold",
-        help="hold, random, aosearch, aosearch_ref (the reference code's AOSearch variant), ppo,"
-        " sac or a stable-baselines3 PATH.zip (default: hold)",
+        help="hold, random (built in); with aosoar-baselines installed aosearch, aosearch_ref (the"
+        " reference code's AOSearch variant), ppo, sac or a stable-baselines3 PATH.zip"
+        " (default: hold)",
     )
     f.add_argument("--seed", type=int, default=0, help="episode and policy seed (default: 0)")
     f.add_argument("--per", choices=("decision", "tick"), default="decision", help="log rows")
@@ -188,9 +208,10 @@ def parser() -> argparse.ArgumentParser:
         "bench",
         help="env throughput (aosoar_env.benchmarks); with --policies, the policy benchmark",
         description="Without --policies: python -m aosoar_env.benchmarks with the other"
-        " arguments (--decisions, --num-envs). With --policies [POLICY ...]: the baselines'"
-        " benchmark (baselines.benchmark) of those policies (all without names), with the other"
-        " arguments passed on (e.g. --task, --seeds, --out, --jobs).",
+        " arguments (--decisions, --num-envs). With --policies [POLICY ...]: the policies'"
+        " benchmark (python -m aosoar_baselines.benchmark, from the aosoar-baselines"
+        " distribution) of those policies (all without names), with the other arguments passed"
+        " on (e.g. --task, --seeds, --out, --jobs).",
     )
     b.add_argument("--policies", nargs="*", metavar="POLICY", help="run the policy benchmark")
     return p
@@ -202,13 +223,18 @@ def main(argv: list[str] | None = None) -> int:
     args, rest = p.parse_known_args(argv)
     if args.command == "bench":
         if args.policies is not None:
-            try:
-                from baselines import benchmark
-            except ImportError as e:
-                print(f"aosoar bench --policies: needs baselines.benchmark ({e})", file=sys.stderr)
+            benchmark = _policy_benchmark()
+            if benchmark is None:
+                print(
+                    "aosoar bench --policies: no installed package provides the policies'"
+                    f" benchmark (entry point {BENCHMARKS}:policies); it comes with the"
+                    " aosoar-baselines distribution (pip install aosoar_baselines-*.whl, or"
+                    " pip install -e baselines in the repository's checkout)",
+                    file=sys.stderr,
+                )
                 return 2
             names = ["--policy", *args.policies] if args.policies else []
-            return int(benchmark.main([*names, *rest], prog="aosoar bench --policies") or 0)
+            return int(benchmark([*names, *rest], prog="aosoar bench --policies") or 0)
         from . import benchmarks
 
         return int(benchmarks.main(rest, prog="aosoar bench") or 0)

@@ -41,7 +41,10 @@ import numpy as np
 
 from aosoar_env.env import OBSERVATION_NAMES, task_cost_gains
 
-CONFIG = os.path.join(os.path.dirname(__file__), os.pardir, "configs", "aosearch.toml")
+from ._configs import builtin
+
+# The built-in settings: the checkout's configs/aosearch.toml (a wheel's copy of it).
+CONFIG = builtin("aosearch.toml")
 VARIANTS = ("paper", "reference")
 
 # Forward (+x, into the wind), backward, up, down, as (dx, dz).
@@ -238,7 +241,7 @@ class AOSearch:
     state, restarted where ``episode_start`` is true (and for all envs at the first call).
     ``seed`` fixes the random directions; env i of a batch uses the stream ``(seed, i)``.
     ``gains`` weigh the observation's cost terms: the env's ``cost_gains`` (what
-    :func:`baselines.policies.make_policy` passes), by default the ``default`` task's.
+    :func:`aosoar_baselines.policies.make_policy` passes), by default the ``default`` task's.
     ``config``: the variant and its numbers, by default ``configs/aosearch.toml``'s selected one.
     """
 

@@ -1,8 +1,10 @@
 """The benchmark: policies against tasks over seeds, the same metrics for every policy.
 
-    python -m baselines.benchmark                                   # everything, seeds 1000-1009
-    python -m baselines.benchmark --policy aosearch --task wind_sweep --seeds 0-2 --out out/bench
-    python -m baselines.benchmark --policy aosearch aosearch_ref --task default --seeds 1000
+    python -m aosoar_baselines.benchmark                 # everything, seeds 1000-1009
+    python -m aosoar_baselines.benchmark --policy aosearch --task wind_sweep --seeds 0-2 \
+        --out out/bench
+    python -m aosoar_baselines.benchmark --policy aosearch aosearch_ref --task default --seeds 1000
+    aosoar bench --policies aosearch --task default --seeds 1000   # the same, through aosoar
 
 The policies (``--policy``; default all of them): ``aosearch`` (the paper's Algorithm 1, or the
 variant ``configs/aosearch.toml`` selects), ``aosearch_ref`` (the reference implementation's later
@@ -10,7 +12,7 @@ AOSearch variant, docs/aosearch.md), ``ppo``, ``sac`` (the trained models; they 
 stable-baselines3), ``random``, ``hold``, or a stable-baselines3 ``.zip``.
 
 Each episode is one single ``AOSoar-v0`` env (``--jobs`` processes run episodes in parallel) flown
-by a policy from :func:`baselines.policies.make_policy`, seeded with the episode's seed. Per
+by a policy from :func:`aosoar_baselines.policies.make_policy`, seeded with the episode's seed. Per
 episode (one row of ``results.csv``):
 
 * ``mean_throttle_pct``: the commanded throttle over the flight; ``soaring_throttle_pct``: over
@@ -157,7 +159,8 @@ def fly_episode(
 
     import aosoar_env  # noqa: F401
     from aosoar_env.flightlog import FlightLog
-    from baselines.policies import make_policy
+
+    from .policies import make_policy
 
     env = FlightLog(gym.make("AOSoar-v0", task=task, config=config).unwrapped, per="decision")
     obs, info = env.reset(seed=seed)
@@ -180,7 +183,7 @@ def fly_episode(
 def _aosearch(config: str | None = None, variant: str | None = None) -> tuple[float, float]:
     """AOSearch's threshold and its smallest step (m), from ``config``'s ``aosearch.toml`` if
     it has one: those of ``variant``, by default the one the file selects."""
-    from baselines.aosearch import AOSearchConfig
+    from .aosearch import AOSearchConfig
 
     c = AOSearchConfig.for_folder(config, variant)
     return c.threshold, min(c.step_m)
@@ -188,7 +191,7 @@ def _aosearch(config: str | None = None, variant: str | None = None) -> tuple[fl
 
 def _variant_of(policy: str | None) -> str | None:
     """The AOSearch variant whose threshold a policy's metrics use (None: the file's)."""
-    from baselines.policies import AOSEARCH_VARIANTS
+    from .policies import AOSEARCH_VARIANTS
 
     return AOSEARCH_VARIANTS.get(policy)
 
@@ -532,7 +535,7 @@ def check_jobs(policies, tasks, config: str | None = None) -> None:
         from aosoar_env import physics
 
         physics.check_config(config)
-    from baselines.aosearch import AOSearchConfig
+    from .aosearch import AOSearchConfig
 
     AOSearchConfig.for_folder(config)  # the folder's aosearch.toml, checked
     from aosoar_env import _core
@@ -599,7 +602,7 @@ def run(
     return rows
 
 
-def main(argv: list[str] | None = None, prog: str = "python -m baselines.benchmark") -> int:
+def main(argv: list[str] | None = None, prog: str = "python -m aosoar_baselines.benchmark") -> int:
     parser = argparse.ArgumentParser(
         prog=prog,
         description=__doc__,
@@ -642,7 +645,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m baselines.benchma
         import sys
 
         given = sys.argv[1:] if argv is None else argv
-        command = "python -m baselines.benchmark " + shlex.join(given)
+        command = "python -m aosoar_baselines.benchmark " + shlex.join(given)
         fig_seed = seeds[0] if args.figure_seed is None else args.figure_seed
         print("wrote", write_doc(rows, args.doc, args.out, command, fig_seed))
     return 0

@@ -1,7 +1,7 @@
 """The cost landscape a search sees: the closed loop's mean throttle (and AOSearch cost) holding
 each setpoint of a grid around the ramp's top edge, with turbulence, after it settles.
 
-    python -m baselines.landscape --wind-speed 8.5 --slope-deg 23.2 --out out/landscape
+    python -m aosoar_baselines.landscape --wind-speed 8.5 --slope-deg 23.2 --out out/landscape
 
 Each grid point is one flight of ``--seconds`` (default 40 s; the first half is discarded) with
 the paper's autopilot holding that setpoint (``aosoar_env.physics.fly``). Writes
@@ -71,7 +71,7 @@ def landscape(
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m baselines.landscape",
+        prog="python -m aosoar_baselines.landscape",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -3,8 +3,9 @@
 ``spec`` is one of
 
 * ``"hold"``: hold the start (the standby position): action 0 (delta mode);
-* ``"random"``: uniform random actions from the env's action space, seeded;
-* ``"aosearch"``: the paper's search (:mod:`baselines.aosearch`; the variant
+* ``"random"``: uniform random actions from the env's action space, seeded (these two are the
+  env's own, :mod:`aosoar_env.policy`);
+* ``"aosearch"``: the paper's search (:mod:`aosoar_baselines.aosearch`; the variant
   ``configs/aosearch.toml``'s ``variant`` selects, the paper's Algorithm 1 unless changed);
 * ``"aosearch_ref"``: the reference implementation's later variant of it (its ``[reference]``);
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
@@ -17,7 +18,9 @@
   training run's record says it normalised).
 
 Each returns an object with stable-baselines3's ``predict(obs, state=None, episode_start=None,
-deterministic=True) -> (action, state)``.
+deterministic=True) -> (action, state)`` (:class:`aosoar_env.policy.Policy`). The package's
+entry points (``baselines/pyproject.toml``, group ``aosoar_env.policies``) register this factory
+for every spec but the env's own two, so that ``aosoar fly --policy`` finds them.
 """
 
 from __future__ import annotations
@@ -28,35 +31,14 @@ import re
 
 import numpy as np
 
+from aosoar_env.policy import BUILT_IN, env_setting, needs_delta_actions, single_spaces
+
 from .aosearch import AOSearch, AOSearchConfig
 
 TRAINED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
 NAMES = ("hold", "random", "aosearch", "aosearch_ref", "ppo", "sac")
 # The AOSearch policies and the variant each flies (None: the one aosearch.toml selects).
 AOSEARCH_VARIANTS = {"aosearch": None, "aosearch_ref": "reference"}
-
-
-class Hold:
-    """Keep the setpoint where it is (the task's start): zero setpoint moves."""
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation)
-        shape = (2,) if obs.ndim == 1 else (obs.shape[0], 2)
-        return np.zeros(shape, np.float32), None
-
-
-class RandomActions:
-    """Uniform random actions in the env's action space, from ``seed``."""
-
-    def __init__(self, action_space, seed: int = 0):
-        self.space = action_space
-        self.rng = np.random.default_rng(seed)
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation)
-        shape = self.space.shape if obs.ndim == 1 else (obs.shape[0], *self.space.shape)
-        a = self.rng.uniform(self.space.low, self.space.high, size=shape)
-        return a.astype(np.float32), None
 
 
 # What a model whose training record does not say (``max_step_m``) was trained with: the delta
@@ -67,7 +49,7 @@ TRAINED_MAX_STEP_M = 0.3
 
 class Trained:
     """A stable-baselines3 model, with the observation normalisation it was trained with
-    (``<model>_vecnormalize.pkl`` beside the ``.zip``, written by :mod:`baselines.train`).
+    (``<model>_vecnormalize.pkl`` beside the ``.zip``, written by :mod:`aosoar_baselines.train`).
 
     ``obs_len``: feed the model only the observation's first ``obs_len`` entries (a model
     trained before entries were appended to the observation; None: all). ``action_scale``: its
@@ -100,7 +82,9 @@ def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
 
     path = os.fspath(path)
     if not os.path.isfile(path):
-        raise ValueError(f"policy: no such file {path!r} (train one: python -m baselines.train)")
+        raise ValueError(
+            f"policy: no such file {path!r} (train one: python -m aosoar_baselines.train)"
+        )
     from stable_baselines3 import PPO, SAC
 
     name = (algo or os.path.basename(path)).lower()
@@ -147,8 +131,8 @@ def _record(path: str) -> dict | None:
 
 def _normalizer_path(path: str) -> str | None:
     """The observation statistics saved with the model at ``path``: ``<stem>_vecnormalize.pkl``
-    beside a final model (``baselines.train``), ``<prefix>_vecnormalize_<N>_steps.pkl`` beside
-    SB3's checkpoint ``<prefix>_<N>_steps.zip``; None for a model trained without them. Where
+    beside a final model (``aosoar_baselines.train``), ``<prefix>_vecnormalize_<N>_steps.pkl``
+    beside SB3's checkpoint ``<prefix>_<N>_steps.zip``; None for a model trained without them. Where
     the training run's record (``<stem>.json`` beside a final model, ``../<prefix>.json`` for a
     checkpoint under ``checkpoints/``) says it normalised, missing statistics raise: without them
     the policy would be fed raw observations and act on them silently. A model without its
@@ -176,25 +160,6 @@ def _normalizer_path(path: str) -> str | None:
                         f"but their statistics {stats!r} are missing"
                     )
     return None
-
-
-def _env_setting(env, name: str):
-    """A setting shared by an env's envs (a single env, a Gymnasium or an SB3 vector env,
-    wrapped or not)."""
-    if hasattr(env, "env_method"):  # an SB3 VecEnv (Gymnasium's vector envs have none)
-        return env.get_attr(name)[0]
-    inner = getattr(env, "unwrapped", env)
-    if not hasattr(inner, name) and hasattr(inner, "get_attr"):
-        # Gymnasium's SyncVectorEnv / AsyncVectorEnv over single envs.
-        return inner.get_attr(name)[0]
-    return getattr(inner, name)
-
-
-def _single_spaces(env):
-    return (
-        getattr(env, "single_observation_space", env.observation_space),
-        getattr(env, "single_action_space", env.action_space),
-    )
 
 
 def _observation_prefix(trained, env_space) -> int | None:
@@ -225,7 +190,7 @@ def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
     has changed (its actions are rescaled to the same moves)."""
     if env is None:
         return policy
-    obs_space, act_space = _single_spaces(env)
+    obs_space, act_space = single_spaces(env)
     m = policy.model
     prefix = None
     if m.observation_space != obs_space:
@@ -236,40 +201,28 @@ def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
             f"{m.action_space}; this env has {obs_space} and {act_space}"
         )
     policy.obs_len = prefix
-    if _env_setting(env, "action_mode") == "delta":
+    if env_setting(env, "action_mode") == "delta":
         trained_step = float((policy.record or {}).get("max_step_m", TRAINED_MAX_STEP_M))
-        policy.action_scale = trained_step / float(_env_setting(env, "max_step_m"))
+        policy.action_scale = trained_step / float(env_setting(env, "max_step_m"))
     return policy
-
-
-def _needs_delta_actions(spec: str, env) -> None:
-    # Hold's zero action and AOSearch's steps are setpoint moves; in absolute mode they would be
-    # read as positions (zero: the top edge).
-    if env is not None and _env_setting(env, "action_mode") != "delta":
-        raise ValueError(f"policy {spec!r} needs action_mode='delta' (its actions are moves)")
 
 
 def make_policy(spec: str, env=None, *, seed: int = 0):
     """The policy named by ``spec`` (see the module's doc) for ``env`` (a single env or a vector
     env of AOSoar-v0, delta actions unless the policy is a trained absolute-action model)."""
     spec = os.fspath(spec)
-    if spec == "hold":
-        _needs_delta_actions(spec, env)
-        return Hold()
-    if spec == "random":
-        if env is None:
-            raise ValueError("policy 'random' needs the env (for its action space)")
-        return RandomActions(_single_spaces(env)[1], seed)
+    if spec in BUILT_IN:  # the env's own: hold, random
+        return BUILT_IN[spec](spec, env, seed=seed)
     if spec in AOSEARCH_VARIANTS:
-        _needs_delta_actions(spec, env)
+        needs_delta_actions(spec, env)
         variant = AOSEARCH_VARIANTS[spec]
         if env is None:
             return AOSearch(seed, config=AOSearchConfig.load(variant=variant))
         return AOSearch(
             seed,
-            max_step_m=float(_env_setting(env, "max_step_m")),
-            gains=_env_setting(env, "cost_gains"),
-            config=AOSearchConfig.for_folder(_env_setting(env, "config"), variant),
+            max_step_m=float(env_setting(env, "max_step_m")),
+            gains=env_setting(env, "cost_gains"),
+            config=AOSearchConfig.for_folder(env_setting(env, "config"), variant),
         )
     if spec in ("ppo", "sac"):
         return _check_model_fits(

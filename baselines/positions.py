@@ -2,7 +2,7 @@
 (Sec. IV-B) that "the soaring position moved frontward when the slope inclination increased, and
 it moved backward again when the slope angle decreased", measured on the simulated flights.
 
-    python -m baselines.positions --policy aosearch --task slope_sweep --seeds 1000-1009
+    python -m aosoar_baselines.positions --policy aosearch --task slope_sweep --seeds 1000-1009
 
 A level is a stretch of the flight with the jet speed and the slope constant (the steps of
 ``slope_sweep``; ``wind_sweep`` ramps its jet speed, so its levels are only its flat parts). Per
@@ -17,7 +17,7 @@ import argparse
 
 import numpy as np
 
-from baselines.benchmark import fly_episode, parse_seeds
+from .benchmark import fly_episode, parse_seeds
 
 
 def levels(log: dict) -> list[tuple[int, int]]:
@@ -63,7 +63,7 @@ def settled(log: dict, window_s: float, config: str | None = None) -> list[dict]
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m baselines.positions", description=__doc__)
+    p = argparse.ArgumentParser(prog="python -m aosoar_baselines.positions", description=__doc__)
     p.add_argument("--policy", default="aosearch", help="hold, random, aosearch, ppo, sac")
     p.add_argument("--task", default="slope_sweep", help="task name or .toml")
     p.add_argument("--seeds", default="1000-1009", help="e.g. 1000-1009 or 1,2,3")

@@ -1,7 +1,7 @@
 """Train a stable-baselines3 agent (PPO or SAC) on AOSoar-v0 over the native vector env.
 
-    python -m baselines.train --algo ppo --seed 0     # hyper-parameters: configs/train_ppo.toml
-    python -m baselines.train --algo sac --timesteps 20000   # a shorter run
+    python -m aosoar_baselines.train --algo ppo --seed 0   # settings: configs/train_ppo.toml
+    python -m aosoar_baselines.train --algo sac --timesteps 20000   # a shorter run
 
 Writes into ``--out`` (default ``baselines/trained``): ``<algo>_<task>.zip`` (the model),
 ``<algo>_<task>_vecnormalize.pkl`` (observation statistics, when the config normalises),
@@ -23,12 +23,13 @@ import sys
 import time
 import tomllib
 
+from ._configs import builtin
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-CONFIGS = os.path.join(HERE, os.pardir, "configs")
 
 
 def load_config(algo: str, path: str | None = None) -> dict:
-    path = path or os.path.join(CONFIGS, f"train_{algo}.toml")
+    path = path or builtin(f"train_{algo}.toml")
     with open(path, "rb") as f:
         cfg = tomllib.load(f)
     for key in ("task", "num_envs", "total_timesteps", "hyperparameters"):
@@ -118,10 +119,10 @@ def train(
         "seed": seed,
         "decisions": total,
         "wall_time_s": round(wall, 1),
-        "command": "python -m baselines.train " + shlex.join(sys.argv[1:]),
+        "command": "python -m aosoar_baselines.train " + shlex.join(sys.argv[1:]),
         "config": cfg,
         "model": os.path.basename(model_path),
-        # The delta action's largest move it learned with (baselines.policies rescales its
+        # The delta action's largest move it learned with (aosoar_baselines.policies rescales its
         # actions in an env whose max_step_m differs).
         "max_step_m": base.max_step_m,
     }
@@ -136,7 +137,7 @@ def train(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m baselines.train",
+        prog="python -m aosoar_baselines.train",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

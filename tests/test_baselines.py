@@ -9,11 +9,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from aosoar_baselines import benchmark
+from aosoar_baselines.aosearch import DIRECTIONS, DIRECTIONS_8, AOSearch, AOSearchConfig
+from aosoar_baselines.policies import make_policy
 from aosoar_env import physics
 from aosoar_env.env import OBSERVATION_NAMES, task_cost_gains
-from baselines import benchmark
-from baselines.aosearch import DIRECTIONS, DIRECTIONS_8, AOSearch, AOSearchConfig
-from baselines.policies import make_policy
 
 REPO_CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 CFG = AOSearchConfig.load()
@@ -317,7 +317,7 @@ def test_a_model_trained_on_the_shorter_observation_and_smaller_step_acts_as_it_
     from gymnasium import spaces
 
     import aosoar_env  # noqa: F401
-    from baselines.policies import Trained, _check_model_fits
+    from aosoar_baselines.policies import Trained, _check_model_fits
 
     class Model:  # the part of an SB3 model the policy uses
         def __init__(self, n_obs, action_space):
@@ -357,7 +357,7 @@ def test_a_trained_model_or_checkpoint_loads_with_its_observation_statistics(tmp
 
     pytest.importorskip("stable_baselines3")
 
-    from baselines.policies import TRAINED, load_sb3
+    from aosoar_baselines.policies import TRAINED, load_sb3
 
     def put(src, dst):
         dst.parent.mkdir(parents=True, exist_ok=True)
@@ -563,7 +563,7 @@ def test_aosearch_moves_are_one_of_its_steps_or_a_stay(costs, seed):
 
 
 def test_task_label_names_figures_of_a_task_file():
-    from baselines.benchmark import task_label
+    from aosoar_baselines.benchmark import task_label
 
     assert task_label("wind_sweep") == "wind_sweep"
     assert task_label("/tmp/my tasks/gusty.toml") == "gusty"
@@ -571,8 +571,8 @@ def test_task_label_names_figures_of_a_task_file():
 
 
 def test_positions_split_a_log_at_each_change_of_conditions_and_average_its_end():
+    from aosoar_baselines.positions import levels, settled
     from aosoar_env.physics import ramp_top_edge
-    from baselines.positions import levels, settled
 
     t = np.arange(1.0, 13.0) * 5.0  # 12 decisions of 5 s
     slope = np.array([22.1] * 4 + [25.2] * 5 + [22.1] * 3)

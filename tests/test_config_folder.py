@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import aosoar_env  # noqa: F401
+from aosoar_baselines import benchmark, positions
+from aosoar_baselines.aosearch import AOSearchConfig
+from aosoar_baselines.policies import make_policy
+from aosoar_baselines.train import load_config
 from aosoar_env import physics
 from aosoar_env.env import task_cost_gains
-from baselines import benchmark, positions
-from baselines.aosearch import AOSearchConfig
-from baselines.policies import make_policy
-from baselines.train import load_config
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = REPO / "configs"

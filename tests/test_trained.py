@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import aosoar_env  # noqa: F401
-from baselines.policies import TRAINED, make_policy
+from aosoar_baselines.policies import TRAINED, make_policy
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
@@ -18,6 +18,7 @@ def test_trained_policy_loads_acts_and_has_its_record(algo):
     with open(record_path) as f:
         record = json.load(f)
     assert record["algo"] == algo and record["task"] == "default"
+    # The kept models' record: trained when the package was imported as `baselines`.
     assert record["command"].startswith("python -m baselines.train")
     assert record["decisions"] > 0 and "seed" in record
     env = gym.make("AOSoar-v0", task="default", decision_period_s=1.0, horizon_s=3.0)

@@ -3,7 +3,10 @@
 position; the demo prints the benchmark's summary row of that flight and its time to zero
 throttle, and writes its log and the
 paper-style figures (time series as Fig. 6, track over the excess-updraft map as Fig. 9), the
-last rendered frame and, for reference, the glide polar and the excess-updraft map."""
+last rendered frame and, for reference, the glide polar and the excess-updraft map.
+
+    python -m aosoar_baselines.demo --out out      # what `make demo` runs
+"""
 
 from __future__ import annotations
 
@@ -12,7 +15,7 @@ import os
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m aosoar_env.demo", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m aosoar_baselines.demo", description=__doc__)
     parser.add_argument("--out", default="out", help="folder for the log and the figures")
     parser.add_argument("--task", default="wind_sweep")
     parser.add_argument("--policy", default="aosearch")
@@ -20,10 +23,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
 
-    from baselines import benchmark
+    from aosoar_env import cli, physics, plots
+    from aosoar_env.flightlog import read_log
 
-    from . import cli, physics, plots
-    from .flightlog import read_log
+    from . import benchmark
 
     flight = cli.fly(args.task, args.policy, args.seed, args.out, frame=True, progress=True)
     log = read_log(flight["paths"]["log"])

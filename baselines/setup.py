@@ -1,0 +1,31 @@
+"""The build's one step that pyproject.toml cannot say: copy the baselines' built-in settings
+(``configs/aosearch.toml``, ``configs/train_<algo>.toml`` of the repository, the folder above)
+into the wheel's ``aosoar_baselines/configs/``. An editable install reads them from the
+repository's ``configs/`` instead (``_configs.py``)."""
+
+import os
+import runpy
+
+from setuptools import setup
+from setuptools.command.build_py import build_py
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FILES = runpy.run_path(os.path.join(HERE, "_configs.py"))["FILES"]
+
+
+class BuildPy(build_py):
+    def run(self):
+        super().run()
+        if getattr(self, "editable_mode", False):
+            return
+        source = os.path.join(HERE, os.pardir, "configs")
+        target = os.path.join(self.build_lib, "aosoar_baselines", "configs")
+        self.mkpath(target)
+        for name in FILES:
+            path = os.path.join(source, name)
+            if not os.path.isfile(path):
+                raise SystemExit(f"aosoar-baselines: {path} is missing (build from the checkout)")
+            self.copy_file(path, os.path.join(target, name))
+
+
+setup(cmdclass={"build_py": BuildPy})
