@@ -18,7 +18,7 @@ $(STAMP): requirements-dev.txt pyproject.toml baselines/pyproject.toml baselines
 	python3 -m venv $(VENV)
 	$(PYTHON) -m pip install --quiet --upgrade pip
 	$(PYTHON) -m pip install --quiet -r requirements-dev.txt
-	$(PYTHON) -m pip install --quiet --no-deps -e baselines
+	$(PYTHON) -m pip install --quiet --no-deps -e ./baselines
 	touch $@
 
 # Release build of the extension into the venv (editable: the package is this folder).

@@ -229,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
                     "aosoar bench --policies: no installed package provides the policies'"
                     f" benchmark (entry point {BENCHMARKS}:policies); it comes with the"
                     " aosoar-baselines distribution (pip install aosoar_baselines-*.whl, or"
-                    " pip install -e baselines in the repository's checkout)",
+                    " pip install -e ./baselines in the repository's checkout)",
                     file=sys.stderr,
                 )
                 return 2

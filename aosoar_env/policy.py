@@ -32,7 +32,7 @@ GROUP = "aosoar_env.policies"
 BASELINES = (
     "aosearch, aosearch_ref, ppo, sac and stable-baselines3 .zip files come with the"
     " aosoar-baselines distribution (pip install aosoar_baselines-*.whl, or pip install -e"
-    " baselines in the repository's checkout)"
+    " ./baselines in the repository's checkout)"
 )
 
 

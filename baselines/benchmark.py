@@ -4,7 +4,7 @@
     python -m aosoar_baselines.benchmark --policy aosearch --task wind_sweep --seeds 0-2 \
         --out out/bench
     python -m aosoar_baselines.benchmark --policy aosearch aosearch_ref --task default --seeds 1000
-    aosoar bench --policies aosearch --task default --seeds 1000   # the same, through aosoar
+    aosoar bench --policies aosearch --task default --seeds 1000   # through the aosoar command
 
 The policies (``--policy``; default all of them): ``aosearch`` (the paper's Algorithm 1, or the
 variant ``configs/aosearch.toml`` selects), ``aosearch_ref`` (the reference implementation's later

@@ -1,7 +1,7 @@
-"""The build's one step that pyproject.toml cannot say: copy the baselines' built-in settings
-(``configs/aosearch.toml``, ``configs/train_<algo>.toml`` of the repository, the folder above)
-into the wheel's ``aosoar_baselines/configs/``. An editable install reads them from the
-repository's ``configs/`` instead (``_configs.py``)."""
+"""The build's two steps that pyproject.toml cannot say: leave this file out of the package,
+and copy the baselines' built-in settings (``configs/aosearch.toml``, ``configs/train_<algo>.toml``
+of the repository, the folder above) into the wheel's ``aosoar_baselines/configs/``. An editable
+install reads them from the repository's ``configs/`` instead (``_configs.py``)."""
 
 import os
 import runpy
@@ -14,6 +14,11 @@ FILES = runpy.run_path(os.path.join(HERE, "_configs.py"))["FILES"]
 
 
 class BuildPy(build_py):
+    def find_package_modules(self, package, package_dir):
+        # This file sits in the package's folder but is no module of it.
+        found = super().find_package_modules(package, package_dir)
+        return [m for m in found if m[1] != "setup"]
+
     def run(self):
         super().run()
         if getattr(self, "editable_mode", False):
