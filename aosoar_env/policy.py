@@ -153,9 +153,11 @@ def factory(spec: str | os.PathLike) -> PolicyFactory:
     for ep in eps:
         if _is_pattern(ep.name) and fnmatch.fnmatchcase(spec, ep.name):
             return ep.load()
+    names = available()
+    # The hint where the repository's other policies come from, unless they are installed.
+    hint = "" if "aosearch" in names else f"; {BASELINES}"
     raise PolicyNotFound(
-        f"policy: no installed package provides {spec!r} (available: {', '.join(available())});"
-        f" {BASELINES}"
+        f"policy: no installed package provides {spec!r} (available: {', '.join(names)}){hint}"
     )
 
 

@@ -79,7 +79,7 @@ def test_the_registry_finds_the_baselines_entry_points():
         a, _ = agent.predict(obs)
         assert env.action_space.contains(a)
     assert type(policy.make_policy("aosearch", env)).__module__ == "aosoar_baselines.aosearch"
-    with pytest.raises(policy.PolicyNotFound, match="aosoar-baselines"):
+    with pytest.raises(policy.PolicyNotFound, match="'annealing' .available: hold, random"):
         policy.make_policy("annealing", env)
     absolute = gym.make("AOSoar-v0", task="no_ramp", action_mode="absolute")
     with pytest.raises(ValueError, match="action_mode='delta'"):
