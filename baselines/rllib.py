@@ -21,9 +21,9 @@ returns are in these units, the benchmark's metrics are not affected).
 
 Seeds: ``--seed`` seeds RLlib (``config.debugging(seed=...)``: torch, numpy and ``random`` in
 the learner and in every env runner) and the envs: env i of env runner w starts on the episode
-``reset(seed=seed + w * envs_per_runner + i)`` of a single env, so that no two envs fly the same
-episodes; later episodes follow each env's own stream. The same command on the same machine
-repeats a run (tests/test_rllib.py checks one iteration).
+``reset(seed=(seed + w) * envs_per_runner + i)`` of a single env, so that no two envs of a run
+fly the same episodes; later episodes follow each env's own stream. The same command on the same
+machine repeats a run (tests/test_rllib.py checks one iteration).
 
 Writes into ``--out``: ``checkpoint/`` (``Algorithm.save_to_path``; restore it with
 ``Algorithm.from_checkpoint``, or ``--restore`` to train on), ``progress.csv`` (one row per
@@ -47,7 +47,7 @@ import numpy as np
 ENV_ID = "AOSoar-rllib"
 #: The keys of ``env_config`` this module reads itself; every other key is an argument of
 #: :class:`aosoar_env.vector.AOSoarVectorEnv` (``task``, ``turbulence``, ``horizon_s``, ...).
-OWN_KEYS = ("num_envs", "seed_base", "reward_scale")
+OWN_KEYS = ("num_envs", "reward_scale")
 DEFAULT_REWARD_SCALE = 0.01
 
 # RLlib's names for what configs/train_ppo.toml and configs/train_sac.toml give
@@ -82,19 +82,18 @@ def _vector_wrapper():
     class SpreadSeeds(VectorWrapper):
         """An AOSoar vector env as an RLlib env runner uses it.
 
-        RLlib resets env runner w's vector env with ``seed_base + w``; the native batch starts
-        env i on ``seed + i``, so env runners' envs would share seeds. This maps the seed to
-        ``seed_base + w * num_envs``: env i of runner w flies ``seed_base + w * num_envs + i``.
+        RLlib resets env runner w's vector env with ``seed + w``; the native batch starts env i
+        on ``seed + w + i``, so env runners' envs would share seeds. This resets it with
+        ``(seed + w) * num_envs``: env i of runner w flies ``(seed + w) * num_envs + i``.
         Rewards are multiplied by ``reward_scale``."""
 
-        def __init__(self, env, seed_base: int, reward_scale: float):
+        def __init__(self, env, reward_scale: float):
             super().__init__(env)
-            self.seed_base = int(seed_base)
             self.reward_scale = float(reward_scale)
 
         def reset(self, *, seed=None, options=None):
             if seed is not None:
-                seed = self.seed_base + (int(seed) - self.seed_base) * self.num_envs
+                seed = int(seed) * self.num_envs
             return self.env.reset(seed=seed, options=options)
 
         def step(self, actions):
@@ -113,11 +112,10 @@ def make_env(env_config: dict):
 
     cfg = dict(env_config)
     num_envs = cfg.pop("num_envs", None)
-    seed_base = cfg.pop("seed_base", 0)
     reward_scale = cfg.pop("reward_scale", DEFAULT_REWARD_SCALE)
     if num_envs is None:
         return AOSoarEnv(**cfg)
-    return _vector_wrapper()(AOSoarVectorEnv(int(num_envs), **cfg), seed_base, reward_scale)
+    return _vector_wrapper()(AOSoarVectorEnv(int(num_envs), **cfg), reward_scale)
 
 
 def register() -> None:
@@ -161,7 +159,7 @@ def build_config(
         raise ValueError(f"algo: {algo!r} is not 'ppo' or 'sac'")
     hp.update(training or {})
     register()
-    env_config = {"task": "default", **(env_config or {}), "seed_base": int(seed)}
+    env_config = {"task": "default", **(env_config or {})}
     config = (
         Config()
         .environment(ENV_ID, env_config=env_config)
@@ -290,19 +288,24 @@ class RLlibPolicy:
     sample), then unsquashed to the action space as RLlib's env runners do."""
 
     def __init__(self, module, filter_state, observation_space, action_space, normalize_actions):
-        from ray.rllib.connectors.env_to_module import MeanStdFilter
-
         self.module = module
         self.observation_space = observation_space
         self.action_space = action_space
         self.normalize_actions = bool(normalize_actions)
         self.filter = None
         if filter_state is not None:
-            self.filter = MeanStdFilter(update_stats=False)
-            # Given to the constructor, the spaces are read before its clipping is set.
-            self.filter.input_action_space = action_space
-            self.filter.input_observation_space = observation_space
+            self.filter = self._frozen_filter()
             self.filter.set_state(filter_state)
+
+    def _frozen_filter(self):
+        """A ``MeanStdFilter`` of this policy's spaces that does not update its statistics."""
+        from ray.rllib.connectors.env_to_module import MeanStdFilter
+
+        f = MeanStdFilter(update_stats=False)
+        # Given to the constructor, the spaces are read before its clipping is set.
+        f.input_action_space = self.action_space
+        f.input_observation_space = self.observation_space
+        return f
 
     @classmethod
     def from_algorithm(cls, agent) -> RLlibPolicy:
@@ -320,17 +323,35 @@ class RLlibPolicy:
         return cls(agent.get_module(), filter_state, *spaces, agent.config.normalize_actions)
 
     @classmethod
-    def from_checkpoint(cls, path: str | os.PathLike) -> RLlibPolicy:
-        """The policy of a checkpoint from :func:`train` (``Algorithm.from_checkpoint``; it
-        starts the checkpoint's env runners: Ray must be initialised)."""
-        from ray.rllib.algorithms.algorithm import Algorithm
+    def from_checkpoint(cls, path: str | os.PathLike, env, normalize_actions: bool = True):
+        """The policy of a checkpoint from :func:`train` or a Tune trial, for ``env`` (an
+        AOSoar-v0 env, for its spaces), without starting an algorithm: the RLModule
+        (``RLModule.from_checkpoint``) and the env runner's observation filter.
+        ``normalize_actions``: the run's setting (RLlib's default, True, in this module)."""
+        from ray.rllib.core import (
+            COMPONENT_ENV_RUNNER,
+            COMPONENT_ENV_TO_MODULE_CONNECTOR,
+            COMPONENT_LEARNER,
+            COMPONENT_LEARNER_GROUP,
+            COMPONENT_RL_MODULE,
+            DEFAULT_MODULE_ID,
+        )
+        from ray.rllib.core.rl_module.rl_module import RLModule
 
-        register()
-        agent = Algorithm.from_checkpoint(os.path.abspath(os.fspath(path)))
-        try:
-            return cls.from_algorithm(agent)
-        finally:
-            agent.stop()
+        path = os.path.abspath(os.fspath(path))
+        module = RLModule.from_checkpoint(
+            os.path.join(path, COMPONENT_LEARNER_GROUP, COMPONENT_LEARNER, COMPONENT_RL_MODULE,
+                         DEFAULT_MODULE_ID)
+        )  # fmt: skip
+        stats = os.path.join(path, COMPONENT_ENV_RUNNER, COMPONENT_ENV_TO_MODULE_CONNECTOR,
+                             "MeanStdFilter")  # fmt: skip
+        obs_space = getattr(env, "single_observation_space", env.observation_space)
+        act_space = getattr(env, "single_action_space", env.action_space)
+        policy = cls(module, None, obs_space, act_space, normalize_actions)
+        if os.path.isdir(stats):
+            policy.filter = policy._frozen_filter()
+            policy.filter.restore_from_path(stats)
+        return policy
 
     def _normalise(self, obs: np.ndarray) -> np.ndarray:
         if self.filter is None:

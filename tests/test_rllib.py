@@ -18,12 +18,12 @@ SHORT = {"turbulence": False, "horizon_s": 20.0, "decision_period_s": 1.0}
 
 
 def test_env_creator_is_the_native_batch_with_spread_seeds():
-    env = rllib.make_env({**SHORT, "num_envs": 2, "seed_base": 10, "reward_scale": 0.5})
+    env = rllib.make_env({**SHORT, "num_envs": 2, "reward_scale": 0.5})
     assert isinstance(env.unwrapped, AOSoarVectorEnv)
     ref = gym.make_vec("AOSoar-v0", num_envs=2, vectorization_mode="vector_entry_point", **SHORT)
-    # RLlib resets env runner 3 with seed_base + 3: its envs fly seeds 10 + 3 * 2 + (0, 1).
+    # RLlib resets env runner 3 of a run with seed 10 with 13: its envs fly 13 * 2 + (0, 1).
     obs, _ = env.reset(seed=13)
-    ref_obs, _ = ref.reset(seed=16)
+    ref_obs, _ = ref.reset(seed=26)
     np.testing.assert_array_equal(obs, ref_obs)
     action = np.full((2, 2), 0.3)
     _, reward, *_ = env.step(action)
@@ -86,11 +86,14 @@ def test_ppo_iteration_remote_runner_reproducible_and_checkpoint(local_ray, tmp_
     for a, b in zip(_weights(agent), _weights(restored), strict=True):
         np.testing.assert_array_equal(a, b)
     policy2 = rllib.RLlibPolicy.from_algorithm(restored)
+    env = gym.make("AOSoar-v0", **SHORT)
+    policy3 = rllib.RLlibPolicy.from_checkpoint(path, env)
     obs = np.random.default_rng(0).normal(size=(4, *policy.observation_space.shape))
     action, _ = policy.predict(obs.astype(np.float32))
     assert action.shape == (4, *policy.action_space.shape)
     assert policy.action_space.contains(action[0])
     np.testing.assert_array_equal(action, policy2.predict(obs.astype(np.float32))[0])
+    np.testing.assert_array_equal(action, policy3.predict(obs.astype(np.float32))[0])
     single, _ = policy.predict(obs[0].astype(np.float32))
     np.testing.assert_allclose(single, action[0], atol=1e-6)  # a batch of one: same to rounding
     restored.stop()
