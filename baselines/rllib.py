@@ -420,7 +420,7 @@ def throughput(
         agent = config.build_algo()
         rows = [summary(agent.train()) for _ in range(iterations + 1)][1:]
         agent.stop()
-        decisions = sum(r["decisions_this_iter"] for r in rows)
+        decisions = int(sum(r["decisions_this_iter"] for r in rows))
         sample_s = sum(r["sample_s"] for r in rows)
         iter_s = sum(r["iteration_s"] for r in rows)
         out.append({
@@ -516,7 +516,7 @@ def main(argv: list[str] | None = None) -> int:
             num_envs_per_env_runner=args.envs_per_runner, env_config=env_config, seed=args.seed,
         )  # fmt: skip
         for r in rows:
-            print(json.dumps({k: round(v, 1) if isinstance(v, float) else v for k, v in r.items()}))
+            print(json.dumps({k: round(float(v), 1) for k, v in r.items()}))
         return 0
     if args.iterations is None and args.timesteps is None:
         parser.error("give --iterations or --timesteps")
