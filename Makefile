@@ -36,11 +36,13 @@ test: build
 	$(CARGO_ENV) cargo test --release --workspace --exclude aosoar-py
 	$(PYTHON) -m pytest -q
 
-lint: $(STAMP)
+lint: build
 	cargo fmt --all -- --check
 	$(CARGO_ENV) cargo clippy --release --workspace --all-targets -- -D warnings
 	$(VENV)/bin/ruff check aosoar_env tests baselines
 	$(VENV)/bin/ruff format --check aosoar_env tests baselines
+	@# The type stubs (_core.pyi) against the built extension.
+	$(PYTHON) -m mypy.stubtest aosoar_env._core
 
 bench: build
 	$(CARGO_ENV) cargo bench --workspace --exclude aosoar-py

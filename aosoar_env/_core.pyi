@@ -1,8 +1,36 @@
 """Type stubs of the Rust extension (``crates/aosoar-py``). Arrays are float64."""
 
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "AOSoarError",
+    "ConfigError",
+    "EnvCore",
+    "FieldError",
+    "INFO_FIELDS",
+    "OBSERVATION_FIELDS",
+    "OBSERVATION_LEN",
+    "SetpointError",
+    "StateError",
+    "VecEnvCore",
+    "__version__",
+    "check_config",
+    "excess_updraft",
+    "fly",
+    "ramp_top_edge",
+    "sink_rate",
+    "soaring_equilibria",
+    "task_names",
+    "task_settings",
+    "trim",
+    "tunnel_floor_and_nozzle",
+    "turbulence_intensity",
+    "wind",
+    "wls_alloc",
+]
 __version__: str
 # The numbers of an env's `info`, in order: (name, entries).
 INFO_FIELDS: list[tuple[str, int]]
@@ -91,15 +119,16 @@ def task_settings(
     config: str | None = None,
 ) -> tuple[tuple[tuple[float, float], tuple[float, float]], tuple[float, float, float, float]]: ...
 
+@final
 class EnvCore:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         turbulence: bool = True,
         decision_period_s: float | None = None,
         horizon_s: float | None = None,
         config: str | None = None,
-    ) -> None: ...
+    ) -> EnvCore: ...
     # The observation: float32, shape (OBSERVATION_LEN,).
     def reset(
         self,
@@ -138,9 +167,10 @@ class EnvCore:
     @property
     def soared_throttle_pct(self) -> float: ...
 
+@final
 class VecEnvCore:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         num_envs: int,
         absolute: bool = False,
@@ -150,7 +180,7 @@ class VecEnvCore:
         threads: int | None = None,
         config: str | None = None,
         autoreset: str = "next_step",
-    ) -> None: ...
+    ) -> VecEnvCore: ...
     # `obs` and `final_obs`: float32, shape (num_envs, OBSERVATION_LEN), written in place.
     def reset(
         self,

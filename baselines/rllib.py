@@ -1,11 +1,13 @@
 """PPO and SAC on AOSoar-v0 through Ray RLlib (new API stack), for runs beyond one machine.
 
-    python -m baselines.rllib --algo ppo --seed 0 --iterations 50 --out out/rllib/ppo_s0
-    python -m baselines.rllib --algo sac --seed 0 --timesteps 20000 --env-runners 2
-    python -m baselines.rllib --algo ppo --restore out/rllib/ppo_s0/checkpoint --iterations 10
-    python -m baselines.rllib --throughput 1 2 --iterations 3     # decisions/s per env runners
+    python -m aosoar_baselines.rllib --algo ppo --seed 0 --iterations 50 --out out/rllib/ppo_s0
+    python -m aosoar_baselines.rllib --algo sac --seed 0 --timesteps 20000 --env-runners 2
+    python -m aosoar_baselines.rllib --algo ppo --restore out/rllib/ppo_s0/checkpoint \
+        --iterations 10
+    python -m aosoar_baselines.rllib --throughput 1 2 --iterations 3   # decisions/s per runners
 
-Needs the ``ray`` extra (``pip install -e .[ray]``; ``ray[rllib]`` and torch). Without
+Needs the ``ray`` extra of aosoar-baselines (``pip install -e "./baselines[ray]"``; ``ray[rllib]``
+and torch). Without
 ``--address`` it starts a Ray on this machine (``ray.init()``); ``--address auto`` joins a running
 cluster (``ray start --head`` on one node, ``ray start --address=HEAD:6379`` on the others:
 docs/scale-out.md).
@@ -268,7 +270,7 @@ def train(
         "decisions": rows[-1]["decisions"],
         "wall_time_s": round(wall, 1),
         "final": rows[-1],
-        "command": "python -m baselines.rllib " + shlex.join(sys.argv[1:]),
+        "command": "python -m aosoar_baselines.rllib " + shlex.join(sys.argv[1:]),
         "env_config": config.env_config,
         "num_env_runners": num_env_runners,
         "num_envs_per_env_runner": num_envs_per_env_runner,
@@ -462,7 +464,8 @@ def env_config_from(args) -> dict:
 
 
 def add_env_arguments(parser: argparse.ArgumentParser) -> None:
-    """The env and Ray options :mod:`baselines.rllib` and :mod:`baselines.tune_sweep` share."""
+    """The env and Ray options :mod:`aosoar_baselines.rllib` and
+    :mod:`aosoar_baselines.tune_sweep` share."""
     parser.add_argument("--task", default="default")
     parser.add_argument("--horizon-s", type=float, default=None, help="default: the task's")
     parser.add_argument("--decision-period-s", type=float, default=None)
@@ -490,7 +493,7 @@ def init_ray(args) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m baselines.rllib",
+        prog="python -m aosoar_baselines.rllib",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -1,21 +1,21 @@
 """A Ray Tune sweep of RLlib PPO on AOSoar-v0 over seeds and the learning rate, evaluated with the
 benchmark's own episodes and metrics: its ``results.csv`` rows sit beside stable-baselines3's.
 
-    python -m baselines.tune_sweep --seeds 0-1 --lr 1e-4 3e-4 --iterations 50 --out out/tune
-    python -m baselines.tune_sweep --seeds 0 --lr 3e-4 --iterations 2 --eval-seeds 1000 \\
+    python -m aosoar_baselines.tune_sweep --seeds 0-1 --lr 1e-4 3e-4 --iterations 50 --out out/tune
+    python -m aosoar_baselines.tune_sweep --seeds 0 --lr 3e-4 --iterations 2 --eval-seeds 1000 \\
         --merge out/benchmark/results.csv --out out/tune           # beside the benchmark's rows
-    python -m baselines.tune_sweep --address auto ...               # on a running cluster
+    python -m aosoar_baselines.tune_sweep --address auto ...               # on a running cluster
 
 Every (seed, lr) is one Tune trial (``tune.grid_search`` over ``config.debugging(seed=...)`` and
-``config.training(lr=...)``), trained as :mod:`baselines.rllib` trains (the native Rust batch in
-each env runner, the observation filter) for ``--iterations`` iterations, checkpointed at its end
+``config.training(lr=...)``), trained as :mod:`aosoar_baselines.rllib` trains (the native Rust batch
+in each env runner, the observation filter) for ``--iterations`` iterations, checkpointed at its end
 (Tune's results under ``--out``/tune). A trial needs 1 + ``--env-runners`` CPUs: on a 2-core
 machine the trials run one after another, on a cluster side by side.
 
-Each trial's checkpoint is then flown by the benchmark (:mod:`baselines.benchmark`): one single
-``AOSoar-v0`` per episode of ``--eval-task`` and ``--eval-seeds`` (default the benchmark's
-held-out 1000-1009), the policy deterministic (:class:`baselines.rllib.RLlibPolicy`), the per-
-decision log and metrics the benchmark's (``episode_metrics``), so the rows have its ``FIELDS``.
+Each trial's checkpoint is then flown by the benchmark (:mod:`aosoar_baselines.benchmark`): one
+single ``AOSoar-v0`` per episode of ``--eval-task`` and ``--eval-seeds`` (default the benchmark's
+held-out 1000-1009), the policy deterministic (:class:`aosoar_baselines.rllib.RLlibPolicy`), the
+per-decision log and metrics the benchmark's (``episode_metrics``), so the rows have its ``FIELDS``.
 The policy is named ``rllib_ppo_lr<lr>_s<seed>`` (one row per trial and episode seed). Writes
 into ``--out``: ``results.csv`` and ``summary.md`` (the benchmark's table); with ``--merge``
 they also hold the rows of that ``results.csv`` (an RLlib policy's old rows replaced).
@@ -40,7 +40,7 @@ def policy_name(lr: float, seed: int) -> str:
 def fly(agent, task: str, seed: int, config: str | None = None) -> dict:
     """One benchmark episode: a single ``AOSoar-v0`` of ``task`` seeded with ``seed``, flown by
     ``agent`` (``predict`` as stable-baselines3's), logged per decision (as
-    ``baselines.benchmark.fly_episode`` does for its own policies)."""
+    ``aosoar_baselines.benchmark.fly_episode`` does for its own policies)."""
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401  (registers AOSoar-v0)
@@ -139,7 +139,7 @@ def sweep(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m baselines.tune_sweep",
+        prog="python -m aosoar_baselines.tune_sweep",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -257,3 +257,21 @@ def test_fly_function_summary(tmp_path):
     assert s["decisions"] == 3 and s["termination"] == "horizon"
     assert s["first_soared_s"] is None and 20 < s["mean_throttle_pct"] < 60
     assert set(s["paths"]) == {"log", "time_series", "track_map"}
+
+
+def test_record_video_writes_an_episode(tmp_path):
+    pytest.importorskip("moviepy", reason="RecordVideo needs the video extra (moviepy)")
+    from gymnasium.wrappers import RecordVideo
+
+    env = gym.make(
+        "AOSoar-v0", task="no_ramp", render_mode="rgb_array", decision_period_s=2.0, horizon_s=8.0
+    )
+    env = RecordVideo(env, str(tmp_path / "videos"), name_prefix="aosoar", disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, _ = env.step(np.zeros(2, np.float32))
+        done = terminated or truncated
+    env.close()
+    video = tmp_path / "videos" / "aosoar-episode-0.mp4"
+    assert video.is_file() and video.stat().st_size > 1000

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import aosoar_env  # noqa: F401  (registers AOSoar-v0)
+from aosoar_baselines import rllib
 from aosoar_env.vector import AOSoarVectorEnv
-from baselines import rllib
 
 # Short flights: 1 s decisions, 20 s horizon, no turbulence.
 SHORT = {"turbulence": False, "horizon_s": 20.0, "decision_period_s": 1.0}
