@@ -147,13 +147,14 @@ def equilibrium_distance(
 
 
 def fly_episode(
-    policy: str,
+    policy,
     task: str,
     seed: int,
     policy_cache: dict | None = None,
     config: str | None = None,
 ) -> dict:
-    """Fly one episode (in the configuration folder ``config``, default the built-in one);
+    """Fly one episode (in the configuration folder ``config``, default the built-in one) with
+    ``policy``: a name for :func:`make_policy`, or a policy itself (``predict`` as SB3's);
     returns the per-decision log (numpy columns) and its termination."""
     import gymnasium as gym
 
@@ -164,7 +165,9 @@ def fly_episode(
 
     env = FlightLog(gym.make("AOSoar-v0", task=task, config=config).unwrapped, per="decision")
     obs, info = env.reset(seed=seed)
-    if policy in ("ppo", "sac") and policy_cache is not None:
+    if not isinstance(policy, str):
+        agent = policy
+    elif policy in ("ppo", "sac") and policy_cache is not None:
         agent = policy_cache.setdefault(policy, make_policy(policy, env, seed=seed))
     else:
         agent = make_policy(policy, env, seed=seed)

@@ -27,35 +27,12 @@ import argparse
 import csv
 import os
 
-import numpy as np
-
 from . import rllib
-from .benchmark import FIELDS, episode_metrics, parse_seeds, summarize
+from .benchmark import FIELDS, episode_metrics, fly_episode, parse_seeds, summarize
 
 
 def policy_name(lr: float, seed: int) -> str:
     return f"rllib_ppo_lr{lr:g}_s{seed}"
-
-
-def fly(agent, task: str, seed: int, config: str | None = None) -> dict:
-    """One benchmark episode: a single ``AOSoar-v0`` of ``task`` seeded with ``seed``, flown by
-    ``agent`` (``predict`` as stable-baselines3's), logged per decision (as
-    ``aosoar_baselines.benchmark.fly_episode`` does for its own policies)."""
-    import gymnasium as gym
-
-    import aosoar_env  # noqa: F401  (registers AOSoar-v0)
-    from aosoar_env.flightlog import FlightLog
-
-    env = FlightLog(gym.make("AOSoar-v0", task=task, config=config).unwrapped, per="decision")
-    obs, info = env.reset(seed=seed)
-    first, done = True, False
-    while not done:
-        action, _ = agent.predict(obs, episode_start=np.array([first]), deterministic=True)
-        first = False
-        obs, _, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-    env.close()
-    return {"log": env.columns, "termination": info["termination"]}
 
 
 def evaluate(checkpoint: str, name: str, task: str, seeds, config: str | None = None) -> list:
@@ -69,7 +46,7 @@ def evaluate(checkpoint: str, name: str, task: str, seeds, config: str | None = 
     probe.close()
     rows = []
     for seed in seeds:
-        ep = fly(agent, task, seed, config)
+        ep = fly_episode(agent, task, seed, config=config)
         row = {"policy": name, "task": task, "seed": seed}
         row.update(episode_metrics(ep["log"], ep["termination"], task, config, name))
         rows.append(row)
