@@ -9,7 +9,6 @@ that read the ``gymnasium.envs`` entry points call :func:`register` through them
 
 from __future__ import annotations
 
-import importlib.abc
 import importlib.machinery
 import sys
 
@@ -33,7 +32,9 @@ def register() -> None:
         )
 
 
-class _AfterRegistryLoader(importlib.abc.Loader):
+# The finder and the loader are duck-typed, not subclasses of importlib.abc's: that module would
+# cost ~25 ms at every interpreter start-up (it imports typing and importlib.resources).
+class _AfterRegistryLoader:
     """Gymnasium's own loader of its registry module, then :func:`register`."""
 
     def __init__(self, loader):
@@ -47,7 +48,7 @@ class _AfterRegistryLoader(importlib.abc.Loader):
         register()
 
 
-class _RegistryHook(importlib.abc.MetaPathFinder):
+class _RegistryHook:
     def find_spec(self, name, path, target=None):
         if name != _REGISTRY:
             return None
