@@ -146,6 +146,19 @@ def equilibrium_distance(
     return float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - z)))
 
 
+def write_results(rows: list[dict], out: str) -> None:
+    """``results.csv`` (one row per episode, sorted by task, policy, seed) and ``summary.md``
+    into the folder ``out``."""
+    rows = sorted(rows, key=lambda r: (r["task"], r["policy"], r["seed"]))
+    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write(summarize(rows))
+
+
 def fly_episode(
     policy,
     task: str,
@@ -591,13 +604,7 @@ def run(
             bar.update()
     bar.close()
     rows.sort(key=lambda r: (r["task"], r["policy"], r["seed"]))
-    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(summarize(rows))
+    write_results(rows, out)
     for (policy, task), log in sorted(logs.items()):
         write_figures(log, out, f"{policy}_{task_label(task)}_seed{figure_seed}", config)
     if progress:

@@ -28,7 +28,7 @@ import csv
 import os
 
 from . import rllib
-from .benchmark import FIELDS, episode_metrics, fly_episode, parse_seeds, summarize
+from .benchmark import episode_metrics, fly_episode, parse_seeds, summarize, write_results
 
 
 def policy_name(lr: float, seed: int) -> str:
@@ -67,18 +67,6 @@ def read_results(path: str) -> list[dict]:
                 }
             )
     return rows
-
-
-def write_results(rows: list[dict], out: str) -> None:
-    """``results.csv`` and ``summary.md`` as the benchmark writes them."""
-    rows = sorted(rows, key=lambda r: (r["task"], r["policy"], r["seed"]))
-    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(summarize(rows))
 
 
 def sweep(

@@ -652,6 +652,30 @@ fn decision_info<'py>(py: Python<'py>, e: &aosoar_flight::Episode) -> PyResult<B
     Ok(info)
 }
 
+impl EnvCore {
+    /// An episode of this env's task from `seed` with `options`, made with the GIL released.
+    fn new_episode(
+        &self,
+        py: Python<'_>,
+        seed: u64,
+        options: &aosoar_flight::EpisodeOptions,
+    ) -> PyResult<aosoar_flight::Episode> {
+        let (task, ctx, turbulence) = (&self.task, &self.ctx, self.turbulence);
+        py.detach(|| {
+            aosoar_flight::Episode::with_options(
+                task,
+                ctx.config.clone(),
+                ctx.controller,
+                ctx.builtin.clone(),
+                seed,
+                turbulence,
+                options,
+            )
+        })
+        .map_err(value_error)
+    }
+}
+
 #[pymethods]
 impl EnvCore {
     #[new]
@@ -708,20 +732,7 @@ impl EnvCore {
                 .ok_or_else(|| state_error("reset(): the first reset needs a seed"))?,
         };
         let seed = seed.unwrap_or_else(|| seeds.next_seed());
-        let (task, ctx, turbulence) = (&self.task, self.ctx.clone(), self.turbulence);
-        let episode = py
-            .detach(|| {
-                aosoar_flight::Episode::with_options(
-                    task,
-                    ctx.config.clone(),
-                    ctx.controller,
-                    ctx.builtin.clone(),
-                    seed,
-                    turbulence,
-                    &options,
-                )
-            })
-            .map_err(value_error)?;
+        let episode = self.new_episode(py, seed, &options)?;
         let obs = PyArray1::from_slice(py, &episode.observation());
         let info = decision_info(py, &episode)?;
         self.episode = Some(episode);
@@ -868,21 +879,9 @@ impl EnvCore {
             Some(es) => {
                 // The static parts (configuration, geometry, wind) come from this env; the
                 // state fills in what changes.
-                let (task, ctx, turbulence) = (&self.task, self.ctx.clone(), self.turbulence);
                 let mut e = match self.episode.take() {
                     Some(e) => e,
-                    None => py
-                        .detach(|| {
-                            aosoar_flight::Episode::new(
-                                task,
-                                ctx.config.clone(),
-                                ctx.controller,
-                                ctx.builtin.clone(),
-                                0,
-                                turbulence,
-                            )
-                        })
-                        .map_err(value_error)?,
+                    None => self.new_episode(py, 0, &aosoar_flight::EpisodeOptions::default())?,
                 };
                 let restored = e.restore(es);
                 if let Err(err) = restored {
