@@ -70,3 +70,33 @@ def config_folder(config) -> str | None:
                 stacklevel=3,
             )
     return path
+
+
+def wind_argument(wind):
+    """A ``wind`` argument as the core takes it: None (the task's wind), ``"model"``, a path to
+    a TOML file with a ``wind`` (as a task has), or a dict ``{"fields": [...], "placement": ...}``
+    (see ``docs/wind.md``) whose paths become strings and whose arrays become float64."""
+    import numpy as np
+
+    if wind is None or isinstance(wind, str):
+        return wind
+    if isinstance(wind, os.PathLike):
+        return os.fspath(wind)
+    if not isinstance(wind, dict):
+        raise AOSoarError(
+            f"wind: {wind!r} is not None, 'model', a path to a TOML file or a dict with 'fields'"
+        )
+    out = dict(wind)
+    fields = out.get("fields")
+    if isinstance(fields, (list, tuple)):
+        out["fields"] = []
+        for f in fields:
+            if isinstance(f, dict):
+                f = dict(f)
+                if isinstance(f.get("path"), os.PathLike):
+                    f["path"] = os.fspath(f["path"])
+                for k in ("x", "z", "u", "w"):
+                    if k in f:
+                        f[k] = np.ascontiguousarray(f[k], dtype=np.float64)
+            out["fields"].append(f)
+    return out

@@ -112,6 +112,7 @@ def fly(
     every: int = 1,
     start: list[float] | None = None,
     config: str | None = None,
+    wind: str | dict[str, object] | None = None,
 ) -> dict[str, object]: ...
 def task_names() -> list[str]: ...
 def task_settings(
@@ -128,6 +129,7 @@ class EnvCore:
         decision_period_s: float | None = None,
         horizon_s: float | None = None,
         config: str | None = None,
+        wind: str | dict[str, object] | None = None,
     ) -> EnvCore: ...
     # The observation: float32, shape (OBSERVATION_LEN,).
     def reset(
@@ -180,6 +182,7 @@ class VecEnvCore:
         threads: int | None = None,
         config: str | None = None,
         autoreset: str = "next_step",
+        wind: str | dict[str, object] | None = None,
     ) -> VecEnvCore: ...
     # `obs` and `final_obs`: float32, shape (num_envs, OBSERVATION_LEN), written in place.
     def reset(

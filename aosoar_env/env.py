@@ -65,7 +65,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from ._args import config_folder, seed_value
+from ._args import config_folder, seed_value, wind_argument
 from .errors import AOSoarError, ConfigError, StateError
 
 #: Every entry of the observation, in order: (name, unit), as the Rust core writes them.
@@ -191,14 +191,16 @@ class AOSoarEnv(gym.Env):
         horizon_s: float | None = None,
         config: str | os.PathLike | None = None,
         render_mode: str | None = None,
+        wind: str | os.PathLike | dict | None = None,
     ):
         check_modes(action_mode, render_mode)
         config = config_folder(config)
+        wind = wind_argument(wind)
         # What __init__ was given: a pickled env is made again from it, then its state restored.
         self._init_kwargs = dict(
             task=task, action_mode=action_mode, turbulence=turbulence,
             decision_period_s=decision_period_s, horizon_s=horizon_s, config=config,
-            render_mode=render_mode,
+            render_mode=render_mode, wind=wind,
         )  # fmt: skip
         self._core = _core.EnvCore(
             os.fspath(task),
@@ -206,6 +208,7 @@ class AOSoarEnv(gym.Env):
             None if decision_period_s is None else float(decision_period_s),
             None if horizon_s is None else float(horizon_s),
             config,
+            wind,
         )
         self.action_mode = action_mode
         self.render_mode = render_mode

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._args import config_folder, whole_number
+from ._args import config_folder, whole_number, wind_argument
 
 __all__ = [
     "Equilibria",
@@ -85,7 +85,9 @@ def wind(
 
     ``model`` is ``"builtin"`` (the physics-based field) or the path of a CSV with columns
     ``x,z,v_x,v_z[,v_mag]`` like the shared CFD files, scaled with ``wind_speed`` from the speed it
-    was computed at (``csv_jet_speed``; by default read from a name ending in ``_<speed>.csv``).
+    was computed at (``csv_jet_speed``; by default read from a name ending in ``_<speed>.csv``),
+    placed by the configuration's ``[csv_grid]`` origin; outside its grid, the built-in model's wind
+    at ``slope_deg``.
     """
     xa, ya, za = _arrays(x, y, z)
     u, _v, w = _core.wind(
@@ -203,6 +205,7 @@ def fly(
     every: int = 1,
     start=None,
     config: PathLike | None = None,
+    wind=None,
 ) -> dict:
     """Fly the closed loop (the 6-DOF plant and the paper's INDI + WLS autopilot at 500 Hz)
     holding ``setpoint`` (tunnel frame, m) for ``seconds``, starting trimmed at ``start``
@@ -212,7 +215,8 @@ def fly(
     ``mean_cost_terms`` (the AOSearch cost and its terms over the flight, and the mean
     ``abs_pitch_increment`` of the outer loop's WLS, rad, which the cost leaves out) and ``end``
     (None, or why the flight ended). 30 min at every=1 is 900,000 samples per array: decimate
-    long flights.
+    long flights. ``wind``: the mean wind flown, as the envs take it (None: the built-in model;
+    a gridded field must hold ``slope_deg``).
     """
     return _core.fly(
         _point(setpoint, "setpoint"),
@@ -224,6 +228,7 @@ def fly(
         whole_number(every, "every", 1),
         None if start is None else _point(start, "start"),
         _config(config),
+        wind_argument(wind),
     )
 
 

@@ -51,11 +51,12 @@ class AOSoarSB3VecEnv(VecEnv):
         horizon_s: float | None = None,
         threads: int | None = None,
         config: str | os.PathLike | None = None,
+        wind: str | os.PathLike | dict | None = None,
     ):
         self._batch = NativeBatch(
             num_envs, task, action_mode=action_mode, turbulence=turbulence,
             decision_period_s=decision_period_s, horizon_s=horizon_s, threads=threads,
-            config=config, autoreset="same_step",
+            config=config, autoreset="same_step", wind=wind,
         )  # fmt: skip
         self.render_mode = None
         self.task_name = self._batch.task_name

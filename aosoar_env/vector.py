@@ -20,7 +20,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from ._args import config_folder, seed_value, whole_number
+from ._args import config_folder, seed_value, whole_number, wind_argument
 from .env import OBSERVATION_NAMES, check_modes, core_options, single_spaces
 from .errors import AOSoarError, StateError
 
@@ -67,6 +67,7 @@ class NativeBatch:
         threads: int | None,
         config: str | os.PathLike | None,
         autoreset: str = "next_step",
+        wind: str | os.PathLike | dict | None = None,
     ):
         check_modes(action_mode, None)
         num_envs = whole_number(num_envs, "num_envs", 1)
@@ -74,13 +75,15 @@ class NativeBatch:
         config = config_folder(config)
         decision_period_s = None if decision_period_s is None else float(decision_period_s)
         horizon_s = None if horizon_s is None else float(horizon_s)
+        wind = wind_argument(wind)
         self.core = _core.VecEnvCore(
             os.fspath(task), num_envs, action_mode == "absolute", bool(turbulence),
-            decision_period_s, horizon_s, threads, config, autoreset=autoreset,
+            decision_period_s, horizon_s, threads, config, autoreset=autoreset, wind=wind,
         )  # fmt: skip
         single = _core.EnvCore(
-            os.fspath(task), decision_period_s=decision_period_s, horizon_s=horizon_s, config=config
-        )
+            os.fspath(task), decision_period_s=decision_period_s, horizon_s=horizon_s,
+            config=config, wind=wind,
+        )  # fmt: skip
         self.num_envs = num_envs
         self.config = config
         self.task_name = single.task_name
@@ -178,6 +181,7 @@ class AOSoarVectorEnv(VectorEnv):
         threads: int | None = None,
         config: str | os.PathLike | None = None,
         render_mode: str | None = None,
+        wind: str | os.PathLike | dict | None = None,
     ):
         check_modes(action_mode, render_mode)
         if render_mode is not None:
@@ -188,7 +192,7 @@ class AOSoarVectorEnv(VectorEnv):
         self._batch = NativeBatch(
             num_envs, task, action_mode=action_mode, turbulence=turbulence,
             decision_period_s=decision_period_s, horizon_s=horizon_s, threads=threads,
-            config=config,
+            config=config, wind=wind,
         )  # fmt: skip
         self.num_envs = self._batch.num_envs
         self.render_mode = render_mode

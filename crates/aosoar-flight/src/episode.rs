@@ -204,6 +204,58 @@ pub fn check_standbys(task: &Task, plant: &PlantConfig, wind: &WindSource) -> Re
     Ok(())
 }
 
+/// That `wind` holds data for every slope the task flies (a gridded field, or set of fields, has
+/// its own slopes; nothing is extrapolated), and over the whole search region at each of them (the
+/// ends of the slopes, the fields' own slopes between them, and midway): a field that does not
+/// cover where setpoints may go is refused when the task is loaded, not met in flight. Keys:
+/// `conditions.slope_deg` (or `options.slope_deg` for `key_prefix` "options"), `search_region`.
+pub fn check_wind(
+    task: &Task,
+    geometry: &aosoar_config::TunnelGeometry,
+    wind: &WindSource,
+    slope_key: &str,
+) -> Result<(), aosoar_config::ConfigError> {
+    use aosoar_config::ConfigError;
+    let field = wind.field();
+    let (lo, hi) = task.conditions.slope_deg.range();
+    let (flo, fhi) = field.slope_range_deg();
+    let tol = 1e-9;
+    if lo < flo - tol || hi > fhi + tol {
+        return Err(ConfigError::new(
+            slope_key,
+            format!(
+                "the task flies slopes {lo}..{hi} deg, but {} holds slopes {flo}..{fhi} deg only \
+                 (nothing is extrapolated): narrow the slopes or add fields",
+                field.describe()
+            ),
+        ));
+    }
+    let mut slopes = vec![lo, hi, 0.5 * (lo + hi)];
+    slopes.extend(
+        field
+            .node_slopes_deg()
+            .into_iter()
+            .filter(|s| (lo..=hi).contains(s)),
+    );
+    for s in slopes {
+        let Some(((cx0, cx1), (cz0, cz1))) = field.coverage(s) else {
+            continue;
+        };
+        let ((x0, x1), (z0, z1)) = task.search_region.bounds(geometry, s);
+        if x0 < cx0 || x1 > cx1 || z0 < cz0 || z1 > cz1 {
+            return Err(ConfigError::new(
+                "search_region",
+                format!(
+                    "at {s:.2} deg the search region (x {x0:.2}..{x1:.2} m, z {z0:.2}..{z1:.2} m, \
+                     tunnel frame) reaches beyond {} (x {cx0:.2}..{cx1:.2} m, z {cz0:.2}..{cz1:.2} m)",
+                    field.describe()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Episode {
     /// Draw the episode's conditions from `seed`, start where the task says, hold the start.
     pub fn new(
@@ -242,6 +294,9 @@ impl Episode {
             task
         } else {
             changed = options.apply(task)?;
+            if changed.conditions.slope_deg != task.conditions.slope_deg {
+                check_wind(&changed, &plant.tunnel, &wind, "options.slope_deg")?;
+            }
             &changed
         };
         task.check_ticks(plant.dt_s())?;
@@ -534,6 +589,94 @@ mod tests {
         let p = Arc::new(PlantConfig::default_config());
         let w = p.builtin_wind().unwrap();
         (p, w)
+    }
+
+    /// The model's jet as a user's own [`aosoar_wind::WindField`]: the model's field at one
+    /// slope, held on a grid that covers only `x_max` and above (to test the coverage check).
+    struct OneSlope {
+        model: Arc<aosoar_wind::BuiltinWind>,
+        slope_deg: f64,
+        x_min: f64,
+    }
+
+    impl aosoar_wind::WindField for OneSlope {
+        fn geometry(&self) -> &aosoar_config::TunnelGeometry {
+            self.model.geometry()
+        }
+        fn params(&self) -> &aosoar_wind::WindParams {
+            self.model.params()
+        }
+        fn bracket(&self, _slope_deg: f64) -> (i64, f64) {
+            (0, 0.0)
+        }
+        fn node(&self, _k: i64) -> Arc<aosoar_wind::field::Field> {
+            self.model.field_at(self.slope_deg)
+        }
+        fn slope_range_deg(&self) -> (f64, f64) {
+            (self.slope_deg, self.slope_deg)
+        }
+        fn coverage(&self, _slope_deg: f64) -> Option<((f64, f64), (f64, f64))> {
+            Some(((self.x_min, 0.5), (-0.55, 5.0)))
+        }
+        fn describe(&self) -> String {
+            "a test field".into()
+        }
+    }
+
+    /// Any `WindField` flies: an episode of a task at one slope in a user's field is the same
+    /// flight as in the model it copies; a task whose slopes or search region the field does not
+    /// hold is refused, naming the key.
+    #[test]
+    fn any_wind_field_flies_and_is_checked_against_the_task() {
+        let (p, w) = parts();
+        let model = p.builtin_model().unwrap();
+        let mut task = Task::load("default").unwrap();
+        task.conditions.slope_deg = crate::task::Condition::Constant(23.0);
+        let own = WindSource::new(OneSlope {
+            model: model.clone(),
+            slope_deg: 23.0,
+            x_min: -8.0,
+        });
+        check_wind(&task, &p.tunnel, &own, "conditions.slope_deg").unwrap();
+        let c = ControllerConfig::default_config();
+        let mut a = Episode::new(&task, p.clone(), c, own.clone(), 3, true).unwrap();
+        let mut b = Episode::new(&task, p.clone(), c, w.clone(), 3, true).unwrap();
+        let [x, _, z] = a.flight.setpoint();
+        assert_eq!(b.flight.setpoint(), [x, 0.0, z], "the same standby");
+        for _ in 0..3 {
+            let (da, db) = (a.step(x, z).unwrap(), b.step(x, z).unwrap());
+            assert!(
+                (da.cost - db.cost).abs() < 1e-6 * db.cost.abs().max(1.0),
+                "{da:?} {db:?}"
+            );
+        }
+        assert!(own.field().describe().contains("test field"));
+        // Slopes the field does not hold.
+        task.conditions.slope_deg = crate::task::Condition::Uniform([22.0, 24.0]);
+        let e = check_wind(&task, &p.tunnel, &own, "conditions.slope_deg").unwrap_err();
+        assert_eq!(e.key, "conditions.slope_deg");
+        assert!(e.message.contains("23..23"), "{e}");
+        // A search region beyond the field's grid.
+        task.conditions.slope_deg = crate::task::Condition::Constant(23.0);
+        let short = WindSource::new(OneSlope {
+            model,
+            slope_deg: 23.0,
+            x_min: -2.0,
+        });
+        let e = check_wind(&task, &p.tunnel, &short, "conditions.slope_deg").unwrap_err();
+        assert_eq!(e.key, "search_region");
+        // ... and an episode's options that leave the field's slopes.
+        let opts = EpisodeOptions {
+            slope_deg: Some(crate::task::Condition::Constant(25.0)),
+            ..Default::default()
+        };
+        let e = Episode::with_options(&task, p.clone(), c, own, 3, true, &opts)
+            .err()
+            .unwrap();
+        assert!(
+            matches!(&e, FlightError::Config(c) if c.key == "options.slope_deg"),
+            "{e}"
+        );
     }
 
     /// A task whose episodes could start where no standby exists is refused when checked (not

@@ -7,11 +7,12 @@ use crate::observation::ObservationParams;
 use crate::schedule::Schedule;
 use aosoar_config::TunnelGeometry;
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
+use aosoar_wind::WindSpec;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The repository's tasks, compiled in.
-pub const BUILT_IN: [(&str, &str); 4] = [
+pub const BUILT_IN: [(&str, &str); 5] = [
     (
         "default",
         include_str!("../../../configs/tasks/default.toml"),
@@ -28,6 +29,7 @@ pub const BUILT_IN: [(&str, &str); 4] = [
         "no_ramp",
         include_str!("../../../configs/tasks/no_ramp.toml"),
     ),
+    ("cfd_21", include_str!("../../../configs/tasks/cfd_21.toml")),
 ];
 
 /// A condition: constant, piecewise-linear in time, or drawn uniformly per episode.
@@ -100,6 +102,17 @@ pub struct Task {
     /// configuration folder's `observation.toml` ([`Task::load_in`]), else the built-in one.
     #[serde(default)]
     pub observation: Option<ObservationParams>,
+    /// The mean wind flown: the built-in model (the default) or gridded fields
+    /// ([`aosoar_wind::spec`]).
+    #[serde(default)]
+    pub wind: WindSpec,
+    /// The folder of the task's file (None for a built-in task): relative field paths are
+    /// looked up there first.
+    #[serde(skip)]
+    pub folder: Option<PathBuf>,
+    /// Where the task came from (its file, or the built-in's name), for errors.
+    #[serde(skip)]
+    pub origin: String,
 }
 
 impl SearchRegion {
@@ -228,7 +241,9 @@ impl Task {
             let text = std::fs::read_to_string(path).map_err(|e| {
                 ConfigError::new("", format!("cannot read the file: {e}")).in_file(path)
             })?;
-            return Self::from_str(&text, &path.display().to_string());
+            let mut task = Self::from_str(&text, &path.display().to_string())?;
+            task.folder = path.parent().map(Path::to_path_buf);
+            return Ok(task);
         }
         let known: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
         Err(ConfigError::new(
@@ -241,9 +256,21 @@ impl Task {
     }
 
     pub fn from_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let t: Self = from_toml_str(text, origin)?;
+        let mut t: Self = from_toml_str(text, origin)?;
+        t.origin = origin.to_string();
         t.validate().map_err(|e| e.in_file(origin))?;
         Ok(t)
+    }
+
+    /// The folders a relative field path of this task's `wind` is looked up in, in order: the
+    /// task file's folder, the configuration folder, the shared CFD folder.
+    pub fn wind_folders(&self, config_dir: Option<&Path>) -> Vec<PathBuf> {
+        self.folder
+            .iter()
+            .cloned()
+            .chain(config_dir.map(Path::to_path_buf))
+            .chain(std::iter::once(aosoar_config::cfd_dir()))
+            .collect()
     }
 
     /// The decision period must be a whole number of the plant's ticks (`dt_s`): a flight flies

@@ -197,8 +197,13 @@ impl PlantConfig {
     /// The built-in wind model of this tunnel and wind configuration (its slope bins are solved
     /// on first use and shared by every clone).
     pub fn builtin_wind(&self) -> Result<aosoar_wind::WindSource, ConfigError> {
+        Ok(aosoar_wind::WindSource::from_arc(self.builtin_model()?))
+    }
+
+    /// The built-in wind model itself (gridded fields fall back to it outside their grids).
+    pub fn builtin_model(&self) -> Result<std::sync::Arc<aosoar_wind::BuiltinWind>, ConfigError> {
         let model = aosoar_wind::BuiltinWind::new(self.tunnel.clone(), self.wind.clone())?;
-        Ok(aosoar_wind::WindSource::Builtin(std::sync::Arc::new(model)))
+        Ok(std::sync::Arc::new(model))
     }
 
     /// [`PlantConfig::load`] of a configuration folder (`ConfigPaths::from_dir`); a path that

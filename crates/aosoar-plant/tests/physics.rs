@@ -255,7 +255,7 @@ fn where_the_band_misses_the_issues_window_the_cfd_fields_miss_it_too() {
             c.wind.clone(),
         )
         .unwrap();
-        let cfd = WindSource::Gridded(Arc::new(field));
+        let cfd = WindSource::new(field);
         for (name, source) in [("CFD", &cfd), ("model", &wind())] {
             let all = bands(source, 8.5, slope);
             let region =

@@ -5,7 +5,8 @@
 use aosoar_plant::config::{ConfigPaths, PlantConfig};
 use aosoar_plant::equilibria::{self, SearchWindow};
 use aosoar_plant::trim::{self as trimming, GlidePolar};
-use aosoar_wind::{GriddedWind, WindSource};
+use aosoar_wind::spec::FieldData;
+use aosoar_wind::{BuiltinWind, FieldSpec, Grid, GriddedWind, PlacementSpec, WindSource, WindSpec};
 use numpy::ndarray::ArrayD;
 use numpy::{
     IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
@@ -23,8 +24,12 @@ struct Context {
     /// The folder's `controller.toml`, else the built-in one.
     controller: aosoar_autopilot::ControllerConfig,
     builtin: WindSource,
+    /// The same model as `builtin` (gridded fields fall back to it outside their grids).
+    model: Arc<BuiltinWind>,
     polar: GlidePolar,
-    gridded: Mutex<HashMap<(PathBuf, u64), WindSource>>,
+    gridded: Mutex<HashMap<(PathBuf, u64, u64), WindSource>>,
+    /// Tasks' gridded winds, by [`WindSpec::cache_key`].
+    winds: Mutex<HashMap<String, WindSource>>,
     /// The configuration folder, if any: its `tasks/` come before the built-in tasks.
     config_dir: Option<PathBuf>,
 }
@@ -75,14 +80,17 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
         _ => aosoar_autopilot::ControllerConfig::default_config(),
     };
     aosoar_flight::flight::check_timing(&config, &controller).map_err(value_error)?;
-    let builtin = config.builtin_wind().map_err(value_error)?;
+    let model = config.builtin_model().map_err(value_error)?;
+    let builtin = WindSource::from_arc(model.clone());
     let polar = GlidePolar::standard(&config);
     let ctx = Arc::new(Context {
         config,
         controller,
         builtin,
+        model,
         polar,
         gridded: Mutex::new(HashMap::new()),
+        winds: Mutex::new(HashMap::new()),
         config_dir: config_dir.clone(),
     });
     cache
@@ -93,7 +101,14 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
 }
 
 impl Context {
-    fn wind_source(&self, model: &str, csv_jet_speed: Option<f64>) -> PyResult<WindSource> {
+    /// The wind of a physics query: the model, or a CSV field at `slope_deg` placed by the
+    /// configuration's `[csv_grid]` origin, the model's wind outside its grid.
+    fn wind_source(
+        &self,
+        model: &str,
+        csv_jet_speed: Option<f64>,
+        slope_deg: f64,
+    ) -> PyResult<WindSource> {
         if model == "builtin" {
             return Ok(self.builtin.clone());
         }
@@ -108,26 +123,221 @@ impl Context {
                 ))
             })?,
         };
-        let key = (path.clone(), reference.to_bits());
+        let key = (path.clone(), reference.to_bits(), slope_deg.to_bits());
         if let Some(w) = self.gridded.lock().expect("gridded cache").get(&key) {
             return Ok(w.clone());
         }
-        let field = GriddedWind::from_csv(
-            &path,
+        let grid = Grid::from_csv(&path).map_err(value_error)?;
+        let field = GriddedWind::new(
+            &grid,
             reference,
-            self.config.csv_grid.x_origin_m,
-            self.config.csv_grid.z_origin_m,
+            Some(slope_deg),
+            aosoar_wind::Placement::Origin {
+                x_origin_m: self.config.csv_grid.x_origin_m,
+                z_origin_m: self.config.csv_grid.z_origin_m,
+            },
             self.config.tunnel.clone(),
             self.config.wind.clone(),
+            Some(&self.model),
         )
         .map_err(value_error)?;
-        let w = WindSource::Gridded(Arc::new(field));
+        let w = WindSource::new(field);
         self.gridded
             .lock()
             .expect("gridded cache")
             .insert(key, w.clone());
         Ok(w)
     }
+}
+
+impl Context {
+    /// The wind a task flies: `spec` (with the folders its relative paths are looked up in
+    /// first) if given, else the task's own; loaded once per spec and file version, and checked
+    /// against the task's slopes and search region.
+    fn task_wind(
+        &self,
+        task: &aosoar_flight::Task,
+        spec: Option<&(WindSpec, Vec<PathBuf>)>,
+    ) -> PyResult<WindSource> {
+        let mut folders = task.wind_folders(self.config_dir.as_deref());
+        let spec = match spec {
+            Some((s, first)) => {
+                folders.splice(0..0, first.iter().cloned());
+                s
+            }
+            None => &task.wind,
+        };
+        let key = spec.cache_key(&folders);
+        let cached = key
+            .as_ref()
+            .and_then(|k| self.winds.lock().expect("wind cache").get(k).cloned());
+        let wind = match cached {
+            Some(w) => w,
+            None => {
+                let w = spec
+                    .load(
+                        &folders,
+                        &task.origin,
+                        &self.config.tunnel,
+                        &self.config.wind,
+                        &self.model,
+                    )
+                    .map_err(value_error)?;
+                if let Some(k) = key {
+                    self.winds.lock().expect("wind cache").insert(k, w.clone());
+                }
+                w
+            }
+        };
+        aosoar_flight::episode::check_wind(
+            task,
+            &self.config.tunnel,
+            &wind,
+            "conditions.slope_deg",
+        )
+        .map_err(|e| value_error(e.in_file(&task.origin)))?;
+        Ok(wind)
+    }
+}
+
+/// A `wind` argument: None (the task's), `"model"`, a path to a TOML file with a `wind` (its
+/// folder comes first for relative paths), or a dict `{"fields": [...], "placement": ...}` whose
+/// fields have a `"path"` or the arrays `"x"`, `"z"`, `"u"`, `"w"`, and `"slope_deg"`,
+/// `"jet_speed_mps"`.
+fn wind_argument(wind: Option<&Bound<'_, PyAny>>) -> PyResult<Option<(WindSpec, Vec<PathBuf>)>> {
+    use pyo3::types::PyList;
+    let Some(w) = wind.filter(|w| !w.is_none()) else {
+        return Ok(None);
+    };
+    let bad = |key: &str, message: String| {
+        errors::config_error_as::<errors::ConfigError>(&aosoar_config::ConfigError::new(
+            key, message,
+        ))
+    };
+    if let Ok(text) = w.extract::<PathBuf>() {
+        if text.as_os_str() == "model" {
+            return Ok(Some((WindSpec::Model, vec![])));
+        }
+        let (spec, folder) = WindSpec::from_toml_file(&text).map_err(value_error)?;
+        return Ok(Some((spec, vec![folder])));
+    }
+    let d = w.cast::<PyDict>().map_err(|_| {
+        bad(
+            "wind",
+            "must be None, \"model\", a path to a TOML file with a `wind`, or a dict with \"fields\"".into(),
+        )
+    })?;
+    for k in d.keys() {
+        let k: String = k.extract()?;
+        if !["fields", "placement"].contains(&k.as_str()) {
+            return Err(bad(
+                &format!("wind.{k}"),
+                "unknown key; the keys are \"fields\" and \"placement\"".into(),
+            ));
+        }
+    }
+    let placement = match d.get_item("placement")? {
+        None => PlacementSpec::TopEdge,
+        Some(p) if p.extract::<String>().is_ok_and(|s| s == "top_edge") => PlacementSpec::TopEdge,
+        Some(p) => {
+            let get = |k: &str| -> PyResult<f64> {
+                p.get_item(k).and_then(|v| v.extract::<f64>()).map_err(|_| {
+                    bad(
+                        "wind.placement",
+                        "must be \"top_edge\" or {\"x_origin_m\": ..., \"z_origin_m\": ...}".into(),
+                    )
+                })
+            };
+            PlacementSpec::Origin {
+                x_origin_m: get("x_origin_m")?,
+                z_origin_m: get("z_origin_m")?,
+            }
+        }
+    };
+    let fields = d
+        .get_item("fields")?
+        .ok_or_else(|| bad("wind.fields", "missing".into()))?;
+    let fields = fields
+        .cast::<PyList>()
+        .map_err(|_| bad("wind.fields", "must be a list of dicts".into()))?;
+    let mut out = vec![];
+    for (i, f) in fields.iter().enumerate() {
+        let key = format!("wind.fields[{i}]");
+        let f = f
+            .cast::<PyDict>()
+            .map_err(|_| bad(&key, "must be a dict".into()))?;
+        let number = |k: &str| -> PyResult<f64> {
+            f.get_item(k)?
+                .ok_or_else(|| bad(&format!("{key}.{k}"), "missing".into()))?
+                .extract::<f64>()
+                .map_err(|_| bad(&format!("{key}.{k}"), "must be a number".into()))
+        };
+        let array = |k: &str| -> PyResult<Vec<f64>> {
+            let a = f.get_item(k)?.ok_or_else(|| {
+                bad(
+                    &format!("{key}.{k}"),
+                    "missing (give \"path\" or the arrays x, z, u, w)".into(),
+                )
+            })?;
+            let a: PyReadonlyArrayDyn<'_, f64> = a
+                .extract()
+                .map_err(|_| bad(&format!("{key}.{k}"), "must be a float64 array".into()))?;
+            Ok(a.as_array().iter().copied().collect())
+        };
+        let allowed = [
+            "path",
+            "x",
+            "z",
+            "u",
+            "w",
+            "slope_deg",
+            "jet_speed_mps",
+            "name",
+        ];
+        for k in f.keys() {
+            let k: String = k.extract()?;
+            if !allowed.contains(&k.as_str()) {
+                return Err(bad(
+                    &format!("{key}.{k}"),
+                    format!("unknown key; the keys are {}", allowed.join(", ")),
+                ));
+            }
+        }
+        let data = match f.get_item("path")? {
+            Some(p) => FieldData::Path(
+                p.extract::<PathBuf>()
+                    .map_err(|_| bad(&format!("{key}.path"), "must be a path".into()))?,
+            ),
+            None => {
+                let name = match f.get_item("name")? {
+                    Some(n) => n.extract::<String>()?,
+                    None => format!("wind.fields[{i}] (arrays)"),
+                };
+                FieldData::Grid(Arc::new(
+                    Grid::from_arrays(
+                        &name,
+                        &array("x")?,
+                        &array("z")?,
+                        &array("u")?,
+                        &array("w")?,
+                    )
+                    .map_err(value_error)?,
+                ))
+            }
+        };
+        out.push(FieldSpec {
+            data,
+            slope_deg: number("slope_deg")?,
+            jet_speed_mps: number("jet_speed_mps")?,
+        });
+    }
+    Ok(Some((
+        WindSpec::Fields {
+            fields: out,
+            placement,
+        },
+        vec![],
+    )))
 }
 
 /// `..._8.5.csv` -> 8.5 (the naming of the shared CFD files).
@@ -211,7 +421,7 @@ fn wind<'py>(
     same_shape(&x, &z)?;
     same_shape(&x, &y)?;
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
     let (x, y, z) = (
         x.as_array().to_owned(),
         y.as_array().to_owned(),
@@ -285,7 +495,7 @@ fn excess_updraft<'py>(
     check_conditions(wind_speed, slope_deg)?;
     same_shape(&x, &z)?;
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
     let (x, z) = (x.as_array().to_owned(), z.as_array().to_owned());
     let y = ArrayD::zeros(x.raw_dim());
     let [out] = py.detach(|| {
@@ -316,7 +526,7 @@ fn soaring_equilibria<'py>(
         )));
     }
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed)?;
+    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
     let points = py.detach(|| {
         let mut s = source.sampler();
         s.set_conditions(wind_speed, slope_deg);
@@ -434,7 +644,7 @@ fn wls_alloc<'py>(
 /// Fly the closed loop (plant + INDI/WLS autopilot) holding `setpoint` for `seconds`; a time
 /// series every `every` control ticks.
 #[pyfunction]
-#[pyo3(signature = (setpoint, seconds, wind_speed, slope_deg, seed=0, turbulence=true, every=1, start=None, config=None))]
+#[pyo3(signature = (setpoint, seconds, wind_speed, slope_deg, seed=0, turbulence=true, every=1, start=None, config=None, wind=None))]
 #[allow(clippy::too_many_arguments)]
 fn fly<'py>(
     py: Python<'py>,
@@ -447,6 +657,7 @@ fn fly<'py>(
     every: usize,
     start: Option<[f64; 3]>,
     config: Option<PathBuf>,
+    wind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use aosoar_flight::{CostGains, Flight, Schedule, Setup};
     check_conditions(wind_speed, slope_deg)?;
@@ -459,10 +670,24 @@ fn fly<'py>(
         return Err(value_error("every: must be at least 1"));
     }
     let ctx = context(config)?;
+    let wind = match wind_argument(wind)? {
+        None => ctx.builtin.clone(),
+        Some(spec) => {
+            // Checked as a task of this slope whose search region is the setpoint.
+            let mut task = aosoar_flight::Task::load("default").map_err(value_error)?;
+            task.name = "fly".into();
+            task.origin = "fly(wind=...)".into();
+            task.conditions.slope_deg = aosoar_flight::task::Condition::Constant(slope_deg);
+            let (xt, zt) = ctx.config.tunnel.ramp_top_edge(slope_deg);
+            task.search_region.x_from_edge_m = [setpoint[0] - xt; 2];
+            task.search_region.z_above_edge_m = [setpoint[2] - zt; 2];
+            ctx.task_wind(&task, Some(&spec))?
+        }
+    };
     let setup = Setup {
         plant: ctx.config.clone(),
         controller: ctx.controller,
-        wind: ctx.builtin.clone(),
+        wind,
         jet_speed_mps: Schedule::constant(wind_speed),
         slope_deg: Schedule::constant(slope_deg),
         // The cost terms of the log weighed as the default task weighs them.
@@ -547,7 +772,8 @@ fn load_task(
     task: &str,
     decision_period_s: Option<f64>,
     horizon_s: Option<f64>,
-) -> PyResult<aosoar_flight::Task> {
+    wind: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(aosoar_flight::Task, WindSource)> {
     let mut task =
         aosoar_flight::Task::load_in(task, ctx.config_dir.as_deref()).map_err(value_error)?;
     if let Some(d) = decision_period_s {
@@ -560,11 +786,13 @@ fn load_task(
     task.check_ticks(ctx.config.dt_s()).map_err(value_error)?;
     // The wind of every slope the task flies, solved now (once per process and configuration,
     // in parallel): resets then never wait for a solve (issue #4: well under 10 ms).
+    let spec = wind_argument(wind)?;
+    let wind = py.detach(|| ctx.task_wind(&task, spec.as_ref()))?;
     let (lo, hi) = task.conditions.slope_deg.range();
-    py.detach(|| ctx.builtin.presolve(lo, hi));
-    py.detach(|| aosoar_flight::episode::check_standbys(&task, &ctx.config, &ctx.builtin))
+    py.detach(|| wind.presolve(lo, hi));
+    py.detach(|| aosoar_flight::episode::check_standbys(&task, &ctx.config, &wind))
         .map_err(value_error)?;
-    Ok(task)
+    Ok((task, wind))
 }
 
 /// A condition from Python: a number (constant) or a sequence of (time s, value) knots.
@@ -622,6 +850,8 @@ fn episode_options(
 struct EnvCore {
     ctx: Arc<Context>,
     task: aosoar_flight::Task,
+    /// The mean wind flown (the task's, or the `wind` the env was made with).
+    wind: WindSource,
     turbulence: bool,
     episode: Option<aosoar_flight::Episode>,
     /// The seeds of the episodes after the last seeded reset (the batch's rule).
@@ -666,7 +896,7 @@ impl EnvCore {
                 task,
                 ctx.config.clone(),
                 ctx.controller,
-                ctx.builtin.clone(),
+                self.wind.clone(),
                 seed,
                 turbulence,
                 options,
@@ -679,7 +909,7 @@ impl EnvCore {
 #[pymethods]
 impl EnvCore {
     #[new]
-    #[pyo3(signature = (task, turbulence=true, decision_period_s=None, horizon_s=None, config=None))]
+    #[pyo3(signature = (task, turbulence=true, decision_period_s=None, horizon_s=None, config=None, wind=None))]
     fn new(
         py: Python<'_>,
         task: &str,
@@ -687,12 +917,14 @@ impl EnvCore {
         decision_period_s: Option<f64>,
         horizon_s: Option<f64>,
         config: Option<PathBuf>,
+        wind: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let ctx = context(config)?;
-        let task = load_task(py, &ctx, task, decision_period_s, horizon_s)?;
+        let (task, wind) = load_task(py, &ctx, task, decision_period_s, horizon_s, wind)?;
         Ok(Self {
             ctx,
             task,
+            wind,
             turbulence,
             episode: None,
             seeds: None,
@@ -950,7 +1182,7 @@ struct VecEnvCore {
 #[pymethods]
 impl VecEnvCore {
     #[new]
-    #[pyo3(signature = (task, num_envs, absolute=false, turbulence=true, decision_period_s=None, horizon_s=None, threads=None, config=None, autoreset="next_step"))]
+    #[pyo3(signature = (task, num_envs, absolute=false, turbulence=true, decision_period_s=None, horizon_s=None, threads=None, config=None, autoreset="next_step", wind=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -963,6 +1195,7 @@ impl VecEnvCore {
         threads: Option<usize>,
         config: Option<PathBuf>,
         autoreset: &str,
+        wind: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         use aosoar_flight::batch::Autoreset;
         let autoreset = match autoreset {
@@ -978,7 +1211,7 @@ impl VecEnvCore {
             return Err(value_error("num_envs: must be at least 1"));
         }
         let ctx = context(config)?;
-        let task = load_task(py, &ctx, task, decision_period_s, horizon_s)?;
+        let (task, wind) = load_task(py, &ctx, task, decision_period_s, horizon_s, wind)?;
         let threads =
             threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
         let mode = if absolute {
@@ -990,7 +1223,7 @@ impl VecEnvCore {
             task,
             ctx.config.clone(),
             ctx.controller,
-            ctx.builtin.clone(),
+            wind,
             turbulence,
             mode,
             num_envs,

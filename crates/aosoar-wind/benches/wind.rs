@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
         t.elapsed().as_secs_f64(),
         f.solve_time_s
     );
-    let mut s = WindSource::Builtin(b).sampler();
+    let mut s = WindSource::from_arc(b).sampler();
     s.set_conditions(8.5, 23.1); // between two bins, slope just changed: two lookups per sample
     let mut k = 0u32;
     c.bench_function(

@@ -102,7 +102,7 @@ fn compare(path: &str, slope: f64, speed: f64, out: &str) {
     let (xt, zt) = g.ramp_top_edge(slope);
     let (xo, zo) = (xe - xt, ze - zt);
     let b = Arc::new(BuiltinWind::new(g, p).unwrap());
-    let mut s = WindSource::Builtin(b).sampler();
+    let mut s = WindSource::from_arc(b).sampler();
     s.set_conditions(speed, slope);
     let mut f = std::io::BufWriter::new(std::fs::File::create(out).unwrap());
     writeln!(f, "x,z,cfd_u,cfd_w,model_u,model_w,model_ti,edge_z").unwrap();

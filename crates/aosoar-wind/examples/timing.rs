@@ -32,7 +32,7 @@ fn main() {
         );
     }
     let _ = solve;
-    let src = WindSource::Builtin(b);
+    let src = WindSource::from_arc(b);
     let pos = |k: u32| {
         [
             -3.0 + (k % 1000) as f64 * 0.003,

@@ -4,6 +4,8 @@
 // Index loops mirror the equations' subscripts.
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::Arc;
+
 // Per node, eight f32 lanes: u, w, du/dx, du/dz, dw/dx, dw/dz (unit jet speed; gradients 1/m),
 // TI, and a pad.
 
@@ -21,6 +23,9 @@ pub struct Field {
     pub(crate) edge_z: Vec<f64>,
     /// TI used outside the grid.
     pub(crate) ti_outside: f64,
+    /// What the wind is outside the grid: None, still air (the built-in model's grid covers the
+    /// hall); a gridded field falls back to the built-in model at its slope.
+    pub(crate) fallback: Option<Arc<Field>>,
     /// Wall time of the solve and resampling, s (0 for gridded fields).
     pub solve_time_s: f64,
     inv_dx: f64,
@@ -87,6 +92,7 @@ impl Field {
             data,
             edge_z,
             ti_outside,
+            fallback: None,
             solve_time_s: 0.0,
             inv_dx: 1.0 / dx,
             inv_dz: 1.0 / dz,
@@ -141,9 +147,14 @@ impl Field {
             .zip(&b.edge_z)
             .map(|(p, q)| p + w * (q - p))
             .collect();
+        let fallback = match (&a.fallback, &b.fallback) {
+            (Some(p), Some(q)) if p.same_grid(q) => Some(Arc::new(Field::blend(p, q, w))),
+            (p, _) => p.clone(),
+        };
         Field {
             data,
             edge_z,
+            fallback,
             solve_time_s: 0.0,
             ti_outside: a.ti_outside + w * (b.ti_outside - a.ti_outside),
             ..*a.header()
@@ -162,6 +173,7 @@ impl Field {
             data: vec![],
             edge_z: vec![],
             ti_outside: self.ti_outside,
+            fallback: None,
             solve_time_s: 0.0,
             inv_dx: self.inv_dx,
             inv_dz: self.inv_dz,
@@ -176,12 +188,34 @@ impl Field {
             == (o.x0, o.z0, o.dx, o.dz, o.nx, o.nz)
     }
 
-    /// Values outside the grid: still air.
+    /// Values outside the grid: the fallback's, else still air.
     #[inline]
-    pub(crate) fn outside(&self) -> [f32; 8] {
+    pub(crate) fn outside(&self, x: f64, z: f64) -> [f32; 8] {
+        if let Some(f) = &self.fallback {
+            return f.lanes(x, z);
+        }
         let mut o = [0f32; 8];
         o[6] = self.ti_outside as f32;
         o
+    }
+
+    /// The same field with `fallback` outside its grid.
+    pub(crate) fn with_fallback(mut self, fallback: Option<Arc<Field>>) -> Self {
+        self.fallback = fallback;
+        self
+    }
+
+    /// Whether (x, z) is on the grid (its edges included).
+    pub fn contains(&self, x: f64, z: f64) -> bool {
+        self.locate(x, z).is_some()
+    }
+
+    /// The grid's extent: ((x_min, x_max), (z_min, z_max)), m.
+    pub fn extent(&self) -> ((f64, f64), (f64, f64)) {
+        (
+            (self.x0, self.x0 + self.fx_max * self.dx),
+            (self.z0, self.z0 + self.fz_max * self.dz),
+        )
     }
 
     /// The interpolated node values as eight f32 lanes (so the blend vectorises).
@@ -208,7 +242,7 @@ impl Field {
     pub(crate) fn lanes(&self, x: f64, z: f64) -> [f32; 8] {
         match self.locate(x, z) {
             Some(c) => self.lanes_at(c),
-            None => self.outside(),
+            None => self.outside(x, z),
         }
     }
 

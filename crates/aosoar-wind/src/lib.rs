@@ -6,7 +6,10 @@
 //! * `viscous`: mixing layers, ramp boundary layer, separated region, turbulence-intensity map.
 //! * `field`: the regular grid every solution is resampled on; bilinear lookup.
 //! * `cache`: lazily solved fields per slope bin, shared across threads.
-//! * `gridded`: a field read from a CSV (e.g. the shared CFD).
+//! * `source`: the [`WindField`] interface every mean field implements, and its shared handle.
+//! * `gridded`: gridded fields (a CSV like the shared CFD, or arrays), placed in the tunnel, and
+//!   sets of them at several slopes.
+//! * `spec`: a task's `wind` (the model, or gridded fields), read from TOML and loaded.
 //! * `turbulence`: Dryden gusts (MIL-F-8785C), linear and rotary.
 
 pub mod banded;
@@ -15,11 +18,15 @@ pub mod field;
 pub mod freestream;
 pub mod gridded;
 pub mod params;
+pub mod source;
+pub mod spec;
 pub mod turbulence;
 pub mod viscous;
 
-pub use gridded::{GriddedWind, WindError};
+pub use gridded::{FieldSet, Grid, GriddedWind, Placement, WindError};
 pub use params::{FieldParams, LayerParams, SolverParams, TurbulenceParams, WindParams};
+pub use source::{WindField, WindSource};
+pub use spec::{FieldSpec, PlacementSpec, WindSpec};
 pub use turbulence::{Dryden, Gust, span_average_factor};
 
 use aosoar_config::{ConfigError, TunnelGeometry};
@@ -52,15 +59,60 @@ impl BuiltinWind {
 
     /// The field (unit jet speed) of the slope bin at or below `slope_deg`.
     pub fn field(&self, slope_deg: f64) -> Arc<Field> {
-        let (k, _) = self.bin(slope_deg);
+        let (k, _) = self.bracket(slope_deg);
         self.cache.get(k)
     }
 
+    /// The field at `slope_deg`, the two bins around it blended (unit jet speed).
+    pub fn field_at(&self, slope_deg: f64) -> Arc<Field> {
+        let (k, w) = self.bracket(slope_deg);
+        let a = self.cache.get(k);
+        if w == 0.0 {
+            return a;
+        }
+        let b = self.cache.get(k + 1);
+        if a.same_grid(&b) {
+            Arc::new(Field::blend(&a, &b, w))
+        } else {
+            a
+        }
+    }
+}
+
+impl WindField for BuiltinWind {
+    fn geometry(&self) -> &TunnelGeometry {
+        self.cache.geometry()
+    }
+
+    fn params(&self) -> &WindParams {
+        self.cache.params()
+    }
+
+    fn bracket(&self, slope_deg: f64) -> (i64, f64) {
+        let (lo, hi) = aosoar_config::SLOPE_RANGE_DEG;
+        let s = if slope_deg.is_finite() {
+            slope_deg.clamp(lo, hi)
+        } else {
+            lo
+        };
+        let f = s / self.cache.params().solver.slope_bin_deg;
+        let k = f.floor();
+        (k as i64, f - k)
+    }
+
+    fn node(&self, k: i64) -> Arc<Field> {
+        self.cache.get(k)
+    }
+
+    fn slope_range_deg(&self) -> (f64, f64) {
+        aosoar_config::SLOPE_RANGE_DEG
+    }
+
     /// Solve every slope bin that slopes in `lo_deg..=hi_deg` sample (the bins at or below and
-    /// above each), on all cores, so that no flight waits for a solve later (~0.1 s a bin).
-    pub fn presolve(&self, lo_deg: f64, hi_deg: f64) {
-        let (k0, _) = self.bin(lo_deg.min(hi_deg));
-        let (k1, _) = self.bin(lo_deg.max(hi_deg));
+    /// above each), on all cores (~0.1 s a bin).
+    fn presolve(&self, lo_deg: f64, hi_deg: f64) {
+        let (k0, _) = self.bracket(lo_deg.min(hi_deg));
+        let (k1, _) = self.bracket(lo_deg.max(hi_deg));
         let bins: Vec<i64> = (k0..=k1 + 1).collect();
         let next = std::sync::atomic::AtomicUsize::new(0);
         let threads = std::thread::available_parallelism()
@@ -79,40 +131,8 @@ impl BuiltinWind {
         });
     }
 
-    fn bin(&self, slope_deg: f64) -> (i64, f64) {
-        let (lo, hi) = aosoar_config::SLOPE_RANGE_DEG;
-        let s = if slope_deg.is_finite() {
-            slope_deg.clamp(lo, hi)
-        } else {
-            lo
-        };
-        let f = s / self.cache.params().solver.slope_bin_deg;
-        let k = f.floor();
-        (k as i64, f - k)
-    }
-
-    pub fn geometry(&self) -> &TunnelGeometry {
-        self.cache.geometry()
-    }
-
-    pub fn params(&self) -> &WindParams {
-        self.cache.params()
-    }
-}
-
-/// Where the mean wind comes from.
-#[derive(Clone)]
-pub enum WindSource {
-    Builtin(Arc<BuiltinWind>),
-    Gridded(Arc<GriddedWind>),
-}
-
-impl WindSource {
-    /// [`BuiltinWind::presolve`] for the built-in model; a gridded field has nothing to solve.
-    pub fn presolve(&self, lo_deg: f64, hi_deg: f64) {
-        if let WindSource::Builtin(b) = self {
-            b.presolve(lo_deg, hi_deg);
-        }
+    fn describe(&self) -> String {
+        "the built-in wind model".into()
     }
 }
 
@@ -170,10 +190,7 @@ pub struct WindSampler {
 
 impl WindSource {
     pub fn sampler(&self) -> WindSampler {
-        let (p, geo, field) = match self {
-            WindSource::Builtin(b) => (b.params(), b.geometry(), None),
-            WindSource::Gridded(g) => (g.params(), g.geometry(), Some(g.field())),
-        };
+        let (p, geo) = (self.field().params(), self.field().geometry());
         let sigma = p.layers.mixing_sigma;
         let delta = viscous::bl_thickness(
             p.layers.nozzle_bl_run_m.max(0.01),
@@ -186,16 +203,15 @@ impl WindSource {
             s0: sigma * delta / 1.81,
             ti_mixing: p.turbulence.ti_mixing,
         };
-        let placeholder = field.unwrap_or_else(|| {
-            Arc::new(Field::from_nodes(
-                (0.0, 0.0, 1.0, 1.0, 2, 2),
-                &[[0.0; 2]; 4],
-                &[0.0; 4],
-                vec![0.0; 2],
-                0.0,
-            ))
-        });
-        let mut s = WindSampler {
+        // Still air until the first `set_conditions` fetches the field's nodes.
+        let placeholder = Arc::new(Field::from_nodes(
+            (0.0, 0.0, 1.0, 1.0, 2, 2),
+            &[[0.0; 2]; 4],
+            &[0.0; 4],
+            vec![0.0; 2],
+            0.0,
+        ));
+        WindSampler {
             source: self.clone(),
             bin: None,
             fa: placeholder.clone(),
@@ -206,11 +222,7 @@ impl WindSource {
             blended: None,
             jet_speed: 0.0,
             side,
-        };
-        if let WindSource::Gridded(_) = self {
-            s.bin = Some(0);
         }
-        s
     }
 }
 
@@ -218,25 +230,27 @@ impl WindSampler {
     /// Set the jet speed (m/s) and the ramp slope (deg). Cheap unless the slope enters a bin not
     /// solved yet (then one or two solves, ~0.05-0.3 s each), or is set to the same value between
     /// bins twice in a row (then the two bins are blended once, ~1 ms, so that `mean` reads one
-    /// field). A gridded source ignores the slope.
+    /// field). The nodes are the field's ([`WindField::bracket`]): slope bins of the model, or the
+    /// fields of a gridded set.
     pub fn set_conditions(&mut self, jet_speed_mps: f64, slope_deg: f64) {
         self.jet_speed = if jet_speed_mps.is_finite() {
             jet_speed_mps
         } else {
             0.0
         };
-        if let WindSource::Builtin(b) = &self.source {
-            let (k, w) = b.bin(slope_deg);
+        {
+            let src = self.source.field();
+            let (k, w) = src.bracket(slope_deg);
             if self.bin != Some(k) {
-                self.fa = b.cache.get(k);
-                self.fb = self.fa.clone(); // the upper bin is solved only when needed
+                self.fa = src.node(k);
+                self.fb = self.fa.clone(); // the upper node is fetched only when needed
                 self.fb_is_upper = false;
                 self.shared_grid = true;
                 self.bin = Some(k);
                 self.blended = None;
             }
             if w > 0.0 && !self.fb_is_upper {
-                self.fb = b.cache.get(k + 1);
+                self.fb = src.node(k + 1);
                 self.fb_is_upper = true;
                 self.shared_grid = self.fa.same_grid(&self.fb);
             }
@@ -263,10 +277,8 @@ impl WindSampler {
     /// `slope_deg`) and whose bins were `blended` or not: the sampling is then bit for bit the
     /// same.
     pub fn restore(&mut self, jet_speed_mps: f64, slope_deg: f64, blended: bool) {
-        if let WindSource::Builtin(_) = &self.source {
-            self.bin = None;
-            self.weight_b = 0.0;
-        }
+        self.bin = None;
+        self.weight_b = 0.0;
         self.set_conditions(jet_speed_mps, slope_deg);
         if blended {
             self.set_conditions(jet_speed_mps, slope_deg);
@@ -296,7 +308,14 @@ impl WindSampler {
                     self.fa.accumulate(c, 1.0 - wb, &mut o);
                     self.fb.accumulate(c, wb, &mut o);
                 }
-                None => o = self.fa.outside(),
+                None => {
+                    // Outside the grid: each node's own value there (still air, or a gridded
+                    // field's fallback).
+                    let (a, b) = (self.fa.lanes(x, z), self.fb.lanes(x, z));
+                    for n in 0..8 {
+                        o[n] = a[n] + wb * (b[n] - a[n]);
+                    }
+                }
             }
             return Local::from_lanes(&o);
         }
@@ -400,7 +419,7 @@ mod tests {
     }
 
     fn sampler(speed: f64, slope: f64) -> WindSampler {
-        let mut s = WindSource::Builtin(builtin()).sampler();
+        let mut s = WindSource::from_arc(builtin()).sampler();
         s.set_conditions(speed, slope);
         s
     }
@@ -543,8 +562,9 @@ mod tests {
     fn sampler_is_send_and_shares_bins_across_threads() {
         fn send<T: Send + Sync>() {}
         send::<WindSource>();
+        send::<BuiltinWind>();
         send::<WindSampler>();
-        let src = WindSource::Builtin(builtin());
+        let src = WindSource::from_arc(builtin());
         let hs: Vec<_> = (0..2)
             .map(|_| {
                 let src = src.clone();

@@ -106,7 +106,7 @@ fn builtin_model_matches_both_cfd_fields() {
     let geo = tunnel.geometry;
     let params = WindParams::load(&aosoar_config::config_dir().join("wind.toml")).unwrap();
     let builtin = Arc::new(BuiltinWind::new(geo.clone(), params).unwrap());
-    let source = WindSource::Builtin(builtin.clone());
+    let source = WindSource::from_arc(builtin.clone());
     let mut failures = vec![];
     for (file, slope, speed) in [
         ("2d_ojf_213_8.5.csv", 21.3, 8.5),
@@ -188,7 +188,7 @@ fn gridded_cfd_field_reproduces_its_nodes() {
     let (geo, params) = aosoar_wind::repository_config().unwrap();
     let (x_off, z_off) = (5.475, 0.55); // nozzle exit and lower lip in the CFD grid (docs/wind.md)
     let g = aosoar_wind::GriddedWind::from_csv(&path, 8.5, x_off, z_off, geo, params).unwrap();
-    let mut s = WindSource::Gridded(Arc::new(g)).sampler();
+    let mut s = WindSource::new(g).sampler();
     s.set_conditions(10.0, 21.3);
     let c = read_cfd(&path);
     for k in (0..c.x.len()).step_by(97) {
@@ -215,4 +215,87 @@ fn gridded_cfd_field_reproduces_its_nodes() {
     let e3 = s.jet_upper_edge_z(-3.0);
     assert!((e0 - 2.85).abs() < 0.2 && e3 > e0, "{e0} {e3}");
     assert!(s.turbulence_intensity([-2.0, 0.0, 1.5]) < 0.02);
+}
+
+/// Top-edge placement finds the shared fields' ramps where the table of `docs/wind.md` has them,
+/// and the two fields load as one set through a task's `wind` spec, linear between their slopes.
+#[test]
+fn shared_fields_place_on_the_top_edge_and_make_a_set() {
+    use aosoar_wind::{Grid, WindSpec};
+    let dir = aosoar_config::cfd_dir();
+    if !dir.join("2d_ojf_252_8.0.csv").exists() {
+        println!(
+            "SKIPPED: CFD folder {} not found (set AOSOAR_CFD_DIR)",
+            dir.display()
+        );
+        return;
+    }
+    for (file, edge, slope) in [
+        ("2d_ojf_213_8.5.csv", (3.225, 1.422), 21.11),
+        ("2d_ojf_252_8.0.csv", (3.275, 1.585), 25.09),
+    ] {
+        let g = Grid::from_csv(&dir.join(file)).unwrap();
+        let ((xe, ze), s) = g.ramp_top_edge().unwrap();
+        assert!(
+            (xe - edge.0).abs() < 1e-3 && (ze - edge.1).abs() < 2e-3 && (s - slope).abs() < 0.1,
+            "{file}: ({xe}, {ze}), {s} deg"
+        );
+    }
+    let (geo, params) = aosoar_wind::repository_config().unwrap();
+    let builtin = Arc::new(BuiltinWind::new(geo.clone(), params.clone()).unwrap());
+    #[derive(serde::Deserialize)]
+    struct T {
+        wind: WindSpec,
+    }
+    let spec: T = toml::from_str(
+        r#"[wind]
+fields = [{ path = "2d_ojf_252_8.0.csv", slope_deg = 25.2, jet_speed_mps = 8.0 },
+          { path = "2d_ojf_213_8.5.csv", slope_deg = 21.3, jet_speed_mps = 8.5 }]"#,
+    )
+    .unwrap();
+    let set = spec
+        .wind
+        .load(
+            std::slice::from_ref(&dir),
+            "t.toml",
+            &geo,
+            &params,
+            &builtin,
+        )
+        .unwrap();
+    assert_eq!(set.field().slope_range_deg(), (21.3, 25.2));
+    let single = |file: &str, slope: f64, speed: f64| {
+        let g = Grid::from_csv(&dir.join(file)).unwrap();
+        let w = aosoar_wind::GriddedWind::new(
+            &g,
+            speed,
+            Some(slope),
+            aosoar_wind::Placement::TopEdge,
+            geo.clone(),
+            params.clone(),
+            Some(&builtin),
+        )
+        .unwrap();
+        let mut s = WindSource::new(w).sampler();
+        s.set_conditions(9.0, slope);
+        s
+    };
+    let (a, b) = (
+        single("2d_ojf_213_8.5.csv", 21.3, 8.5),
+        single("2d_ojf_252_8.0.csv", 25.2, 8.0),
+    );
+    let mut s = set.sampler();
+    let p = [-1.5, 0.0, 2.0];
+    s.set_conditions(9.0, 21.3);
+    assert_eq!(s.mean(p).velocity, a.mean(p).velocity);
+    s.set_conditions(9.0, 25.2);
+    assert_eq!(s.mean(p).velocity, b.mean(p).velocity);
+    s.set_conditions(9.0, 23.25);
+    let (va, vb, v) = (a.mean(p).velocity, b.mean(p).velocity, s.mean(p).velocity);
+    for i in [0, 2] {
+        assert!(
+            (v[i] - 0.5 * (va[i] + vb[i])).abs() < 1e-4,
+            "{v:?} {va:?} {vb:?}"
+        );
+    }
 }

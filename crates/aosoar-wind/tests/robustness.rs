@@ -3,13 +3,13 @@
 
 use aosoar_wind::{BuiltinWind, GriddedWind, WindSource, repository_config};
 use proptest::prelude::*;
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 
 fn builtin() -> WindSource {
     static B: OnceLock<WindSource> = OnceLock::new();
     B.get_or_init(|| {
         let (g, p) = repository_config().unwrap();
-        WindSource::Builtin(Arc::new(BuiltinWind::new(g, p).unwrap()))
+        WindSource::new(BuiltinWind::new(g, p).unwrap())
     })
     .clone()
 }
