@@ -9,9 +9,9 @@
   ``configs/aosearch.toml``'s ``variant`` selects, the paper's Algorithm 1 unless changed);
 * ``"aosearch_ref"``: the reference implementation's later variant of it (its ``[reference]``);
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
-  (trained on the 21-entry observation with 0.3 m delta steps: it reads the first 21 entries of
-  today's 23 and its actions are rescaled to the moves it learned, in an env whose
-  ``max_step_m`` is 0.5 m; retrain it for the new entry and step);
+  (trained on the 23-entry observation; a model trained on an older, shorter observation reads
+  its first entries, and one trained with other delta steps has its actions rescaled to the moves
+  it learned);
 * a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
   a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
   observation statistics saved beside it (loaded with it; refused if they are missing while the
@@ -43,7 +43,7 @@ AOSEARCH_VARIANTS = {"aosearch": None, "aosearch_ref": "reference"}
 
 # What a model whose training record does not say (``max_step_m``) was trained with: the delta
 # action's largest move of every built-in task until it was raised to the reference search's
-# 0.5 m (the models in baselines/trained/ were trained at 0.3 m).
+# 0.5 m.
 TRAINED_MAX_STEP_M = 0.3
 
 

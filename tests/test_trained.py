@@ -1,5 +1,6 @@
-"""The trained policies kept in baselines/trained/ (issue #5): each loads, acts inside the action
-space on the env it was trained for, and carries the record of how it was made."""
+"""The trained policies kept in baselines/trained/: each loads, acts inside the action space on
+the env it was trained for, on today's whole observation, and carries the record of how it was
+made."""
 
 import json
 import os
@@ -18,11 +19,12 @@ def test_trained_policy_loads_acts_and_has_its_record(algo):
     with open(record_path) as f:
         record = json.load(f)
     assert record["algo"] == algo and record["task"] == "default"
-    # The kept models' record: trained when the package was imported as `baselines`.
-    assert record["command"].startswith("python -m baselines.train")
+    assert record["command"].startswith("python -m aosoar_baselines.train")
     assert record["decisions"] > 0 and "seed" in record
     env = gym.make("AOSoar-v0", task="default", decision_period_s=1.0, horizon_s=3.0)
     policy = make_policy(algo, env, seed=0)
+    # Trained on the whole observation of today's env: nothing is left out or rescaled.
+    assert policy.obs_len is None and policy.action_scale == 1.0
     # Trained on normalised observations, it acts on them: the statistics came with it.
     assert record["config"]["normalize_obs"] and record["vecnormalize"]
     assert policy.normalizer is not None and not policy.normalizer.training
