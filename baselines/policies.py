@@ -31,11 +31,14 @@ import re
 
 import numpy as np
 
+from aosoar_env.env import OBSERVATION_NAMES
 from aosoar_env.policy import BUILT_IN, env_setting, needs_delta_actions, single_spaces
 
 from .aosearch import AOSearch, AOSearchConfig
 
 TRAINED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
+# Where the observation holds the time left (its upper bound is the task's horizon).
+TIME_LEFT = OBSERVATION_NAMES.index("time_left_s")
 NAMES = ("hold", "random", "aosearch", "aosearch_ref", "ppo", "sac")
 # The AOSearch policies and the variant each flies (None: the one aosearch.toml selects).
 AOSEARCH_VARIANTS = {"aosearch": None, "aosearch_ref": "reference"}
@@ -62,11 +65,17 @@ class Trained:
         self.record = record
         self.obs_len: int | None = None
         self.action_scale = 1.0
+        # The time left as the model saw it at most, where a task's horizon is longer than the
+        # one it was trained on (None: as the env gives it).
+        self.time_left_max_s: float | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float32)
         if self.obs_len is not None:
             obs = obs[..., : self.obs_len]
+        if self.time_left_max_s is not None:
+            obs = obs.copy()
+            obs[..., TIME_LEFT] = np.minimum(obs[..., TIME_LEFT], self.time_left_max_s)
         if self.normalizer is not None:
             obs = self.normalizer.normalize_obs(obs)
         action, state = self.model.predict(obs, state, episode_start, deterministic)
@@ -164,9 +173,10 @@ def _normalizer_path(path: str) -> str | None:
 
 def _observation_prefix(trained, env_space) -> int | None:
     """The length of the trained observation if it is the first entries of the env's (entries
-    are appended at the end, never moved: a model trained on the 21-entry observation reads
+    are appended at the end, never moved: a model trained on an older 21-entry observation reads
     today's first 21), its bounds holding the env's there (a model trained before the space had
-    finite bounds saw unbounded ones), else None."""
+    finite bounds saw unbounded ones) but for ``time_left_s``, whose bound is the task's horizon
+    (:func:`_check_model_fits` clips it), else None."""
     from gymnasium import spaces
 
     if not (isinstance(trained, spaces.Box) and isinstance(env_space, spaces.Box)):
@@ -176,16 +186,20 @@ def _observation_prefix(trained, env_space) -> int | None:
     n = trained.shape[0]
     if n > env_space.shape[0]:
         return None
-    holds = np.all(trained.low <= env_space.low[:n]) and np.all(trained.high >= env_space.high[:n])
+    high = env_space.high[:n].copy()
+    if n > TIME_LEFT:
+        high[TIME_LEFT] = min(high[TIME_LEFT], trained.high[TIME_LEFT])
+    holds = np.all(trained.low <= env_space.low[:n]) and np.all(trained.high >= high)
     return n if holds else None
 
 
 def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
     """A trained model only runs in an env of the spaces it was trained in (as SB3's
-    ``check_for_correct_spaces``): an absolute-action env would read its moves as places. Two
+    ``check_for_correct_spaces``): an absolute-action env would read its moves as places. Three
     changes of the env since a model was trained are bridged, so that it acts as it learned:
-    an observation that has gained entries at its end (the model reads its first ones), and a
-    delta action's ``max_step_m`` (the record's, else :data:`TRAINED_MAX_STEP_M`) that the env
+    an observation that has gained entries at its end (the model reads its first ones), a task
+    with a longer horizon (the time left it sees is clipped to its own horizon), and a delta
+    action's ``max_step_m`` (the record's, else :data:`TRAINED_MAX_STEP_M`) that the env
     has changed (its actions are rescaled to the same moves)."""
     if env is None:
         return policy
@@ -201,6 +215,12 @@ def _check_model_fits(policy: Trained, env, spec: str) -> Trained:
         )
     # The whole observation, only with wider bounds: nothing to cut.
     policy.obs_len = None if prefix == obs_space.shape[0] else prefix
+    # A longer horizon than the model's: it sees at most the time left it trained with (the
+    # first part of a longer task looks like the start of its own).
+    n = obs_space.shape[0] if prefix is None else prefix
+    trained_time_max = float(m.observation_space.high[TIME_LEFT]) if n > TIME_LEFT else np.inf
+    if trained_time_max < float(obs_space.high[TIME_LEFT]):
+        policy.time_left_max_s = trained_time_max
     if env_setting(env, "action_mode") == "delta":
         trained_step = float((policy.record or {}).get("max_step_m", TRAINED_MAX_STEP_M))
         policy.action_scale = trained_step / float(env_setting(env, "max_step_m"))

@@ -38,3 +38,19 @@ def test_trained_policy_loads_acts_and_has_its_record(algo):
     a2, _ = policy.predict(obs, deterministic=True)
     np.testing.assert_array_equal(a1, a2)
     env.close()
+
+
+def test_a_longer_task_shows_the_model_at_most_its_own_horizon():
+    # Trained on `default` (600 s), flown on `wind_sweep` (1800 s): the time left it reads is
+    # clipped to what it trained with, the rest of the observation as the env gives it.
+    env = gym.make("AOSoar-v0", task="wind_sweep")
+    policy = make_policy("sac", env, seed=0)
+    assert policy.time_left_max_s == 600.0
+    obs, _ = env.reset(seed=1000)
+    assert obs[-1] == 1800.0
+    clipped = obs.copy()
+    clipped[-1] = 600.0
+    np.testing.assert_array_equal(
+        policy.predict(obs, deterministic=True)[0], policy.predict(clipped, deterministic=True)[0]
+    )
+    assert make_policy("sac", gym.make("AOSoar-v0"), seed=0).time_left_max_s is None
