@@ -167,9 +167,11 @@ fn standby(
     Ok([x, 0.0, z])
 }
 
-/// For a task that starts at a standby: that a standby exists at the ends and the middle of the
-/// ranges its episodes start in (jet speed x slope, 3 x 3), so that a task whose conditions reach
-/// beyond the standby's is refused when it is loaded, not at a random reset of a training run.
+/// For a task that starts at a standby: that a standby exists over the ranges its episodes start
+/// in (jet speed every 0.1 m/s x the slope's ends and middle), so that a task whose
+/// conditions reach beyond the standby's is refused when it is loaded, not at a random reset of a
+/// training run. The steps are fine enough to catch a gap inside a range: in a CFD field the
+/// 20 % point can leave the jet's core for a few tenths of a m/s and come back.
 pub fn check_standbys(task: &Task, plant: &PlantConfig, wind: &WindSource) -> Result<(), String> {
     let Start::Standby {
         standby_throttle_pct,
@@ -178,11 +180,20 @@ pub fn check_standbys(task: &Task, plant: &PlantConfig, wind: &WindSource) -> Re
     else {
         return Ok(());
     };
-    // The values an episode starts from, drawn as `Episode::new` draws them: a uniform range's
-    // ends and middle; a constant or a schedule has one.
-    let starts = |c: &crate::task::Condition| [0.0, 0.5, 1.0].map(|d| c.schedule(d).value(0.0));
-    for jet in starts(&task.conditions.jet_speed_mps) {
-        for slope in starts(&task.conditions.slope_deg) {
+    // The values an episode starts from, drawn as `Episode::new` draws them (a constant or a
+    // schedule has one), at most `step` apart (at least the ends and the middle).
+    let starts = |c: &crate::task::Condition, step: f64| {
+        let (lo, hi) = (c.schedule(0.0).value(0.0), c.schedule(1.0).value(0.0));
+        let n = ((hi - lo).abs() / step).ceil().clamp(2.0, 1000.0) as usize;
+        let mut v: Vec<f64> = (0..=n)
+            .map(|i| c.schedule(i as f64 / n as f64).value(0.0))
+            .collect();
+        v.dedup();
+        v
+    };
+    let slopes = starts(&task.conditions.slope_deg, f64::INFINITY);
+    for jet in starts(&task.conditions.jet_speed_mps, 0.1) {
+        for &slope in &slopes {
             if let Err(e) = standby(
                 plant,
                 wind,
@@ -695,6 +706,38 @@ mod tests {
         // And the reset that draws it would have failed.
         task.conditions.slope_deg = crate::task::Condition::Constant(30.0);
         assert!(Episode::new(&task, p, ControllerConfig::default_config(), w, 1, false).is_err());
+    }
+
+    /// In the shared CFD field at 21.3 deg the 20 % standby is not inside the jet's core from
+    /// 8.02 to 8.24 m/s (the field's updraft is stronger than the model's): a range across that
+    /// gap is refused although its ends and middle have a standby; cfd_21's own range passes.
+    #[test]
+    fn a_gap_inside_the_jet_speed_range_is_found() {
+        let dir = aosoar_config::cfd_dir();
+        if !dir.join("2d_ojf_213_8.5.csv").exists() {
+            println!(
+                "SKIPPED: CFD folder {} not found (set AOSOAR_CFD_DIR)",
+                dir.display()
+            );
+            return;
+        }
+        let (p, _) = parts();
+        let mut task = Task::load("cfd_21").unwrap();
+        let model = p.builtin_model().unwrap();
+        let wind = task
+            .wind
+            .load(
+                &task.wind_folders(None),
+                &task.origin,
+                &p.tunnel,
+                &p.wind,
+                &model,
+            )
+            .unwrap();
+        check_standbys(&task, &p, &wind).unwrap();
+        task.conditions.jet_speed_mps = crate::task::Condition::Uniform([8.0, 10.0]);
+        let e = check_standbys(&task, &p, &wind).unwrap_err();
+        assert!(e.contains("jet 8.10 m/s"), "{e}");
     }
 
     /// Setpoints are kept the task's clearance above the ramp and, behind the edge, above the

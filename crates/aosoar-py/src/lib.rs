@@ -30,6 +30,9 @@ struct Context {
     gridded: Mutex<HashMap<(PathBuf, u64, u64), WindSource>>,
     /// Tasks' gridded winds, by [`WindSpec::cache_key`].
     winds: Mutex<HashMap<String, WindSource>>,
+    /// The tasks' starting conditions whose standbys were found, with the wind they were found in:
+    /// the check runs once per process, not at every make.
+    standbys_found: Mutex<Vec<(String, WindSource)>>,
     /// The configuration folder, if any: its `tasks/` come before the built-in tasks.
     config_dir: Option<PathBuf>,
 }
@@ -91,6 +94,7 @@ fn context(config_dir: Option<PathBuf>) -> PyResult<Arc<Context>> {
         polar,
         gridded: Mutex::new(HashMap::new()),
         winds: Mutex::new(HashMap::new()),
+        standbys_found: Mutex::new(Vec::new()),
         config_dir: config_dir.clone(),
     });
     cache
@@ -790,8 +794,22 @@ fn load_task(
     let wind = py.detach(|| ctx.task_wind(&task, spec.as_ref()))?;
     let (lo, hi) = task.conditions.slope_deg.range();
     py.detach(|| wind.presolve(lo, hi));
-    py.detach(|| aosoar_flight::episode::check_standbys(&task, &ctx.config, &wind))
-        .map_err(value_error)?;
+    let starts = format!("{:?} {:?}", task.conditions, task.start);
+    let found = |w: &WindSource| {
+        ctx.standbys_found
+            .lock()
+            .expect("standby cache")
+            .iter()
+            .any(|(s, x)| *s == starts && x.ptr_eq(w))
+    };
+    if !found(&wind) {
+        py.detach(|| aosoar_flight::episode::check_standbys(&task, &ctx.config, &wind))
+            .map_err(value_error)?;
+        ctx.standbys_found
+            .lock()
+            .expect("standby cache")
+            .push((starts, wind.clone()));
+    }
     Ok((task, wind))
 }
 
