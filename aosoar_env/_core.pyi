@@ -63,6 +63,8 @@ def wind(
     model: str = "builtin",
     csv_jet_speed: float | None = None,
     config: str | None = None,
+    task: str | None = None,
+    wind: str | dict[str, object] | None = None,
 ) -> tuple[_F, _F, _F]: ...
 def turbulence_intensity(
     x: _F, y: _F, z: _F, wind_speed: float, slope_deg: float, config: str | None = None
@@ -77,6 +79,8 @@ def excess_updraft(
     model: str = "builtin",
     csv_jet_speed: float | None = None,
     config: str | None = None,
+    task: str | None = None,
+    wind: str | dict[str, object] | None = None,
 ) -> _F: ...
 def soaring_equilibria(
     wind_speed: float,
@@ -85,6 +89,8 @@ def soaring_equilibria(
     model: str = "builtin",
     csv_jet_speed: float | None = None,
     config: str | None = None,
+    task: str | None = None,
+    wind: str | dict[str, object] | None = None,
 ) -> dict[str, np.ndarray]: ...
 def trim(
     airspeed: float, gamma_deg: float | None = None, config: str | None = None

@@ -70,6 +70,11 @@ def sink_rate(airspeed, config: PathLike | None = None) -> np.ndarray:
     return _out(_core.sink_rate(v, _config(config)))
 
 
+def _query_wind(task, wind) -> tuple:
+    """``task`` and ``wind`` as the core's physics queries take them."""
+    return (None if task is None else os.fspath(task)), wind_argument(wind)
+
+
 def wind(
     x,
     z,
@@ -80,6 +85,8 @@ def wind(
     model: str | os.PathLike = "builtin",
     csv_jet_speed: float | None = None,
     config: PathLike | None = None,
+    task: str | os.PathLike | None = None,
+    wind=None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Mean wind ``(u, w)`` in m/s at tunnel-frame points, for a jet speed (m/s) and ramp slope.
 
@@ -88,6 +95,10 @@ def wind(
     was computed at (``csv_jet_speed``; by default read from a name ending in ``_<speed>.csv``),
     placed by the configuration's ``[csv_grid]`` origin; outside its grid, the built-in model's wind
     at ``slope_deg``.
+
+    ``task`` (a built-in task's name or a task file) gives its wind, ``wind`` any wind the envs
+    take (``"model"``, a TOML file, a dict of fields: ``docs/wind.md``), ahead of the task's; a
+    field is placed as the task or the dict says and its slopes must include ``slope_deg``.
     """
     xa, ya, za = _arrays(x, y, z)
     u, _v, w = _core.wind(
@@ -99,6 +110,7 @@ def wind(
         _model(model),
         csv_jet_speed,
         _config(config),
+        *_query_wind(task, wind),
     )
     return _out(u), _out(w)
 
@@ -127,12 +139,15 @@ def excess_updraft(
     model: str | os.PathLike = "builtin",
     csv_jet_speed: float | None = None,
     config: PathLike | None = None,
+    task: str | os.PathLike | None = None,
+    wind=None,
 ) -> np.ndarray:
     """Updraft minus the sink rate at the local airspeed, m/s (paper, Sec. V).
 
     Zero where the aircraft can hold its position at zero throttle; NaN where no power-off glide
     exists at the local wind speed (see :func:`sink_rate`): too slow (solids, the separated region
     behind the crest) or too fast (above 24.4 m/s: jet speeds of ~19 m/s and more over the ramp).
+    ``task`` and ``wind``: the wind to use, as in :func:`wind`.
     """
     xa, za = _arrays(x, z)
     return _out(
@@ -144,6 +159,7 @@ def excess_updraft(
             _model(model),
             csv_jet_speed,
             _config(config),
+            *_query_wind(task, wind),
         )
     )
 
@@ -172,9 +188,13 @@ def soaring_equilibria(
     model: str | os.PathLike = "builtin",
     csv_jet_speed: float | None = None,
     config: PathLike | None = None,
+    task: str | os.PathLike | None = None,
+    wind=None,
 ) -> Equilibria:
     """The zero-throttle soaring equilibria of given conditions: the zero set of the excess
-    updraft within 2.5 m of the ramp's top edge (a trim of the full model at each point)."""
+    updraft within 2.5 m of the ramp's top edge (a trim of the full model at each point).
+    ``task`` and ``wind``: the wind to use, as in :func:`wind` (``task="cfd_21"``: in its CFD
+    field)."""
     d = _core.soaring_equilibria(
         float(wind_speed),
         float(slope_deg),
@@ -182,6 +202,7 @@ def soaring_equilibria(
         _model(model),
         csv_jet_speed,
         _config(config),
+        *_query_wind(task, wind),
     )
     return Equilibria(d["x"], d["z"], d["airspeed"], d["stable"])
 

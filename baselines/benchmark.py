@@ -38,7 +38,7 @@ episode (one row of ``results.csv``):
   (more than 0.05 m/s or 0.05 deg). This is issue #5's "searches again and finds a new spot";
 * ``mean_cost``: the AOSearch cost averaged over the decisions; ``crashed`` and ``termination``;
 * ``mean_equilibrium_distance_m`` / ``final_equilibrium_distance_m``: the distance from the aircraft
-  to the nearest stable zero-throttle equilibrium of the current conditions
+  to the nearest stable zero-throttle equilibrium of the current conditions in the task's wind
   (``aosoar_env.physics.soaring_equilibria``) inside the task's search region (the box where
   setpoints can be put, relative to the ramp's top edge; ``soaring_equilibria`` also returns
   points above the nozzle's upper lip that no setpoint reaches), mean over the flight and at
@@ -105,11 +105,17 @@ def parse_seeds(text: str) -> list[int]:
 
 @functools.lru_cache(maxsize=256)
 def _equilibria(
-    jet_speed: float, slope_deg: float, region_from_edge, config: str | None = None
+    jet_speed: float,
+    slope_deg: float,
+    region_from_edge,
+    config: str | None = None,
+    task: str | None = None,
 ) -> np.ndarray:
     from aosoar_env import physics
 
-    eq = physics.soaring_equilibria(wind_speed=jet_speed, slope_deg=slope_deg, config=config)
+    eq = physics.soaring_equilibria(
+        wind_speed=jet_speed, slope_deg=slope_deg, config=config, task=task
+    )
     keep = eq.stable.astype(bool)
     if region_from_edge is not None:
         (x0, x1), (z0, z1) = region_from_edge
@@ -134,12 +140,13 @@ def equilibrium_distance(
     slope_deg: float,
     region_from_edge=None,
     config: str | None = None,
+    task: str | None = None,
 ) -> float:
     """Distance (m) from (x, z) to the nearest stable zero-throttle equilibrium (inside
-    ``region_from_edge``, if given), the conditions rounded to 0.05 m/s and 0.05 deg (the band
-    moves by about a centimetre in between)."""
+    ``region_from_edge``, if given) in ``task``'s wind (None: the wind model), the conditions
+    rounded to 0.05 m/s and 0.05 deg (the band moves by about a centimetre in between)."""
     points = _equilibria(
-        round(jet_speed * 20) / 20, round(slope_deg * 20) / 20, region_from_edge, config
+        round(jet_speed * 20) / 20, round(slope_deg * 20) / 20, region_from_edge, config, task
     )
     if len(points) == 0:
         return float("nan")
@@ -271,7 +278,7 @@ def episode_metrics(
     region = task_region(task, config) if task is not None else None
     dist = np.array(
         [
-            equilibrium_distance(x, z, v, s, region, config)
+            equilibrium_distance(x, z, v, s, region, config, task)
             for x, z, v, s in zip(
                 log["x"], log["z"], log["jet_speed"], log["slope_deg"], strict=True
             )

@@ -128,7 +128,7 @@ def test_physics_fly_takes_a_wind(cfd_dir):
     assert f["throttle_pct"][-1] < m["throttle_pct"][-1]
     with pytest.raises(ConfigError) as e:
         physics.fly(sp, 1.0, wind_speed=8.5, slope_deg=23.0, wind=fields(cfd_dir))
-    assert e.value.key == "conditions.slope_deg"
+    assert e.value.key == "slope_deg"  # the argument of fly
 
 
 def test_bad_fields_are_refused_at_load(cfd_dir, tmp_path):

@@ -226,21 +226,56 @@ pub fn check_wind(
     wind: &WindSource,
     slope_key: &str,
 ) -> Result<(), aosoar_config::ConfigError> {
-    use aosoar_config::ConfigError;
+    let slopes = task.conditions.slope_deg.range();
+    check_wind_slopes(wind, slopes, slope_key)?;
+    check_wind_covers(
+        wind,
+        slopes,
+        |s| task.search_region.bounds(geometry, s),
+        "search_region",
+        "the search region",
+    )
+}
+
+/// That `wind` holds data for every slope in `lo..=hi` (deg): a gridded field, or a set of them,
+/// has its own slopes and nothing is extrapolated. Key of the error: `key`.
+pub fn check_wind_slopes(
+    wind: &WindSource,
+    (lo, hi): (f64, f64),
+    key: &str,
+) -> Result<(), aosoar_config::ConfigError> {
     let field = wind.field();
-    let (lo, hi) = task.conditions.slope_deg.range();
     let (flo, fhi) = field.slope_range_deg();
     let tol = 1e-9;
     if lo < flo - tol || hi > fhi + tol {
-        return Err(ConfigError::new(
-            slope_key,
+        let asked = if lo == hi {
+            format!("the slope {lo} deg is")
+        } else {
+            format!("the slopes {lo}..{hi} deg are")
+        };
+        return Err(aosoar_config::ConfigError::new(
+            key,
             format!(
-                "the task flies slopes {lo}..{hi} deg, but {} holds slopes {flo}..{fhi} deg only \
-                 (nothing is extrapolated): narrow the slopes or add fields",
+                "{asked} asked for, but {} holds slopes {flo}..{fhi} deg only (nothing is \
+                 extrapolated): narrow the slopes or add fields",
                 field.describe()
             ),
         ));
     }
+    Ok(())
+}
+
+/// That the tunnel-frame box `bounds(slope)` ((x0, x1), (z0, z1) m) lies inside `wind`'s data at
+/// the ends of `lo..=hi`, midway and at the fields' own slopes between (a model covers
+/// everything). `what` names the box in the message, `key` is the error's key.
+pub fn check_wind_covers(
+    wind: &WindSource,
+    (lo, hi): (f64, f64),
+    bounds: impl Fn(f64) -> ((f64, f64), (f64, f64)),
+    key: &str,
+    what: &str,
+) -> Result<(), aosoar_config::ConfigError> {
+    let field = wind.field();
     let mut slopes = vec![lo, hi, 0.5 * (lo + hi)];
     slopes.extend(
         field
@@ -252,13 +287,13 @@ pub fn check_wind(
         let Some(((cx0, cx1), (cz0, cz1))) = field.coverage(s) else {
             continue;
         };
-        let ((x0, x1), (z0, z1)) = task.search_region.bounds(geometry, s);
+        let ((x0, x1), (z0, z1)) = bounds(s);
         if x0 < cx0 || x1 > cx1 || z0 < cz0 || z1 > cz1 {
-            return Err(ConfigError::new(
-                "search_region",
+            return Err(aosoar_config::ConfigError::new(
+                key,
                 format!(
-                    "at {s:.2} deg the search region (x {x0:.2}..{x1:.2} m, z {z0:.2}..{z1:.2} m, \
-                     tunnel frame) reaches beyond {} (x {cx0:.2}..{cx1:.2} m, z {cz0:.2}..{cz1:.2} m)",
+                    "at {s:.2} deg {what} (x {x0:.2}..{x1:.2} m, z {z0:.2}..{z1:.2} m, tunnel \
+                     frame) reaches beyond {} (x {cx0:.2}..{cx1:.2} m, z {cz0:.2}..{cz1:.2} m)",
                     field.describe()
                 ),
             ));

@@ -12,7 +12,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The repository's tasks, compiled in.
-pub const BUILT_IN: [(&str, &str); 5] = [
+pub const BUILT_IN: [(&str, &str); 6] = [
     (
         "default",
         include_str!("../../../configs/tasks/default.toml"),
@@ -30,6 +30,10 @@ pub const BUILT_IN: [(&str, &str); 5] = [
         include_str!("../../../configs/tasks/no_ramp.toml"),
     ),
     ("cfd_21", include_str!("../../../configs/tasks/cfd_21.toml")),
+    (
+        "model_21",
+        include_str!("../../../configs/tasks/model_21.toml"),
+    ),
 ];
 
 /// A condition: constant, piecewise-linear in time, or drawn uniformly per episode.

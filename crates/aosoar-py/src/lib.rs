@@ -156,9 +156,25 @@ impl Context {
 
 impl Context {
     /// The wind a task flies: `spec` (with the folders its relative paths are looked up in
-    /// first) if given, else the task's own; loaded once per spec and file version, and checked
-    /// against the task's slopes and search region.
+    /// first) if given, else the task's own; checked against the task's slopes and search region.
     fn task_wind(
+        &self,
+        task: &aosoar_flight::Task,
+        spec: Option<&(WindSpec, Vec<PathBuf>)>,
+    ) -> PyResult<WindSource> {
+        let wind = self.load_wind(task, spec)?;
+        aosoar_flight::episode::check_wind(
+            task,
+            &self.config.tunnel,
+            &wind,
+            "conditions.slope_deg",
+        )
+        .map_err(|e| value_error(e.in_file(&task.origin)))?;
+        Ok(wind)
+    }
+
+    /// `spec` (or the task's own wind) loaded, once per spec and file version; not checked.
+    fn load_wind(
         &self,
         task: &aosoar_flight::Task,
         spec: Option<&(WindSpec, Vec<PathBuf>)>,
@@ -172,35 +188,54 @@ impl Context {
             None => &task.wind,
         };
         let key = spec.cache_key(&folders);
-        let cached = key
+        if let Some(w) = key
             .as_ref()
-            .and_then(|k| self.winds.lock().expect("wind cache").get(k).cloned());
-        let wind = match cached {
-            Some(w) => w,
-            None => {
-                let w = spec
-                    .load(
-                        &folders,
-                        &task.origin,
-                        &self.config.tunnel,
-                        &self.config.wind,
-                        &self.model,
-                    )
-                    .map_err(value_error)?;
-                if let Some(k) = key {
-                    self.winds.lock().expect("wind cache").insert(k, w.clone());
-                }
-                w
-            }
-        };
-        aosoar_flight::episode::check_wind(
-            task,
-            &self.config.tunnel,
-            &wind,
-            "conditions.slope_deg",
-        )
-        .map_err(|e| value_error(e.in_file(&task.origin)))?;
-        Ok(wind)
+            .and_then(|k| self.winds.lock().expect("wind cache").get(k).cloned())
+        {
+            return Ok(w);
+        }
+        let w = spec
+            .load(
+                &folders,
+                &task.origin,
+                &self.config.tunnel,
+                &self.config.wind,
+                &self.model,
+            )
+            .map_err(value_error)?;
+        if let Some(k) = key {
+            self.winds.lock().expect("wind cache").insert(k, w.clone());
+        }
+        Ok(w)
+    }
+
+    /// The wind of a physics query at `slope_deg`: `wind` if given (as the envs take it), else
+    /// `task`'s (a name or path) if given, else `model` (the model or a CSV). Slopes outside a
+    /// field's are refused; outside its grid the model's wind stands in.
+    fn query_wind(
+        &self,
+        model: &str,
+        csv_jet_speed: Option<f64>,
+        slope_deg: f64,
+        task: Option<&str>,
+        wind: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<WindSource> {
+        let spec = wind_argument(wind)?;
+        if spec.is_none() && task.is_none() {
+            return self.wind_source(model, csv_jet_speed, slope_deg);
+        }
+        if model != "builtin" {
+            return Err(value_error(
+                "model: give either model (a CSV) or wind= / task=, not both",
+            ));
+        }
+        let task =
+            aosoar_flight::Task::load_in(task.unwrap_or("default"), self.config_dir.as_deref())
+                .map_err(value_error)?;
+        let w = self.load_wind(&task, spec.as_ref())?;
+        aosoar_flight::episode::check_wind_slopes(&w, (slope_deg, slope_deg), "slope_deg")
+            .map_err(value_error)?;
+        Ok(w)
     }
 }
 
@@ -404,7 +439,7 @@ fn sink_rate<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (x, y, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None))]
+#[pyo3(signature = (x, y, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None, task=None, wind=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn wind<'py>(
     py: Python<'py>,
@@ -416,6 +451,8 @@ fn wind<'py>(
     model: &str,
     csv_jet_speed: Option<f64>,
     config: Option<PathBuf>,
+    task: Option<&str>,
+    wind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(
     Bound<'py, PyArrayDyn<f64>>,
     Bound<'py, PyArrayDyn<f64>>,
@@ -425,7 +462,7 @@ fn wind<'py>(
     same_shape(&x, &z)?;
     same_shape(&x, &y)?;
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
+    let source = ctx.query_wind(model, csv_jet_speed, slope_deg, task, wind)?;
     let (x, y, z) = (
         x.as_array().to_owned(),
         y.as_array().to_owned(),
@@ -484,7 +521,7 @@ fn tunnel_floor_and_nozzle(config: Option<PathBuf>) -> PyResult<(f64, f64, f64)>
 }
 
 #[pyfunction]
-#[pyo3(signature = (x, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None))]
+#[pyo3(signature = (x, z, wind_speed, slope_deg, model="builtin", csv_jet_speed=None, config=None, task=None, wind=None))]
 #[allow(clippy::too_many_arguments)]
 fn excess_updraft<'py>(
     py: Python<'py>,
@@ -495,11 +532,13 @@ fn excess_updraft<'py>(
     model: &str,
     csv_jet_speed: Option<f64>,
     config: Option<PathBuf>,
+    task: Option<&str>,
+    wind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     check_conditions(wind_speed, slope_deg)?;
     same_shape(&x, &z)?;
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
+    let source = ctx.query_wind(model, csv_jet_speed, slope_deg, task, wind)?;
     let (x, z) = (x.as_array().to_owned(), z.as_array().to_owned());
     let y = ArrayD::zeros(x.raw_dim());
     let [out] = py.detach(|| {
@@ -513,7 +552,7 @@ fn excess_updraft<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (wind_speed, slope_deg, dx=0.02, model="builtin", csv_jet_speed=None, config=None))]
+#[pyo3(signature = (wind_speed, slope_deg, dx=0.02, model="builtin", csv_jet_speed=None, config=None, task=None, wind=None))]
 fn soaring_equilibria<'py>(
     py: Python<'py>,
     wind_speed: f64,
@@ -522,6 +561,8 @@ fn soaring_equilibria<'py>(
     model: &str,
     csv_jet_speed: Option<f64>,
     config: Option<PathBuf>,
+    task: Option<&str>,
+    wind: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     check_conditions(wind_speed, slope_deg)?;
     if !(dx.is_finite() && (0.001..=0.5).contains(&dx)) {
@@ -530,7 +571,7 @@ fn soaring_equilibria<'py>(
         )));
     }
     let ctx = context(config)?;
-    let source = ctx.wind_source(model, csv_jet_speed, slope_deg)?;
+    let source = ctx.query_wind(model, csv_jet_speed, slope_deg, task, wind)?;
     let points = py.detach(|| {
         let mut s = source.sampler();
         s.set_conditions(wind_speed, slope_deg);
@@ -677,15 +718,21 @@ fn fly<'py>(
     let wind = match wind_argument(wind)? {
         None => ctx.builtin.clone(),
         Some(spec) => {
-            // Checked as a task of this slope whose search region is the setpoint.
-            let mut task = aosoar_flight::Task::load("default").map_err(value_error)?;
-            task.name = "fly".into();
-            task.origin = "fly(wind=...)".into();
-            task.conditions.slope_deg = aosoar_flight::task::Condition::Constant(slope_deg);
-            let (xt, zt) = ctx.config.tunnel.ramp_top_edge(slope_deg);
-            task.search_region.x_from_edge_m = [setpoint[0] - xt; 2];
-            task.search_region.z_above_edge_m = [setpoint[2] - zt; 2];
-            ctx.task_wind(&task, Some(&spec))?
+            let task = aosoar_flight::Task::load("default").map_err(value_error)?;
+            let w = ctx.load_wind(&task, Some(&spec))?;
+            let slopes = (slope_deg, slope_deg);
+            aosoar_flight::episode::check_wind_slopes(&w, slopes, "slope_deg")
+                .map_err(value_error)?;
+            let point = |_| ((setpoint[0], setpoint[0]), (setpoint[2], setpoint[2]));
+            aosoar_flight::episode::check_wind_covers(
+                &w,
+                slopes,
+                point,
+                "setpoint",
+                "the setpoint",
+            )
+            .map_err(value_error)?;
+            w
         }
     };
     let setup = Setup {
