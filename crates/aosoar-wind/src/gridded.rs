@@ -129,22 +129,16 @@ impl Grid {
             let mut v: Vec<f64> = rows.iter().map(|r| r[k]).collect();
             v.sort_by(f64::total_cmp);
             v.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-            if v.len() < 2 {
-                return Err(err(
+            regular_axis(&v).map_err(|e| match e {
+                AxisError::TooFew | AxisError::NotAscending => err(
                     None,
                     format!("grid needs at least 2 distinct {label} values"),
-                ));
-            }
-            let d = (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64;
-            for (i, x) in v.iter().enumerate() {
-                if (x - (v[0] + i as f64 * d)).abs() > 1e-3 * d {
-                    return Err(err(
-                        None,
-                        format!("{label} values are not equally spaced (at {label} = {x})"),
-                    ));
-                }
-            }
-            Ok((v[0], d, v.len()))
+                ),
+                AxisError::Uneven(x) => err(
+                    None,
+                    format!("{label} values are not equally spaced (at {label} = {x})"),
+                ),
+            })
         };
         let (x0, dx, nx) = axis(0, "x")?;
         let (z0, dz, nz) = axis(1, "z")?;
@@ -193,27 +187,20 @@ impl Grid {
     ) -> Result<Self, WindError> {
         let err = |m: String| WindError::new(name, m);
         let axis = |v: &[f64], label: &str| -> Result<(f64, f64, usize), WindError> {
-            if v.len() < 2 {
-                return Err(err(format!(
-                    "{label}: needs at least 2 values, got {}",
-                    v.len()
-                )));
-            }
             if let Some(b) = v.iter().find(|a| !a.is_finite()) {
                 return Err(err(format!("{label}: non-finite value {b}")));
             }
-            let d = (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64;
-            if d <= 0.0 {
-                return Err(err(format!("{label}: values must ascend")));
-            }
-            for (i, a) in v.iter().enumerate() {
-                if (a - (v[0] + i as f64 * d)).abs() > 1e-3 * d {
-                    return Err(err(format!(
-                        "{label}: values are not equally spaced (at {label} = {a})"
-                    )));
-                }
-            }
-            Ok((v[0], d, v.len()))
+            regular_axis(v).map_err(|e| {
+                err(match e {
+                    AxisError::TooFew => {
+                        format!("{label}: needs at least 2 values, got {}", v.len())
+                    }
+                    AxisError::NotAscending => format!("{label}: values must ascend"),
+                    AxisError::Uneven(a) => {
+                        format!("{label}: values are not equally spaced (at {label} = {a})")
+                    }
+                })
+            })
         };
         let (x0, dx, nx) = axis(x, "x")?;
         let (z0, dz, nz) = axis(z, "z")?;
@@ -303,6 +290,34 @@ impl Grid {
         let m = sxz / sxx;
         let x_edge = pts[0].0 - 0.5 * self.dx;
         Some(((x_edge, mz + m * (x_edge - mx)), (-m).atan().to_degrees()))
+    }
+}
+
+/// Why a grid's axis is not regular.
+enum AxisError {
+    TooFew,
+    NotAscending,
+    /// The first value off the equal spacing.
+    Uneven(f64),
+}
+
+/// An axis's (first value, spacing, count): at least 2 values, ascending, equally spaced (to
+/// 1e-3 of the spacing).
+fn regular_axis(v: &[f64]) -> Result<(f64, f64, usize), AxisError> {
+    if v.len() < 2 {
+        return Err(AxisError::TooFew);
+    }
+    let d = (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64;
+    if d <= 0.0 {
+        return Err(AxisError::NotAscending);
+    }
+    match v
+        .iter()
+        .enumerate()
+        .find(|(i, a)| (*a - (v[0] + *i as f64 * d)).abs() > 1e-3 * d)
+    {
+        Some((_, a)) => Err(AxisError::Uneven(*a)),
+        None => Ok((v[0], d, v.len())),
     }
 }
 
