@@ -9,7 +9,8 @@
 The policies (``--policy``; default all of them): ``aosearch`` (the paper's Algorithm 1, or the
 variant ``configs/aosearch.toml`` selects), ``aosearch_ref`` (the reference implementation's later
 AOSearch variant, docs/aosearch.md), ``ppo``, ``sac`` (the trained models; they need
-stable-baselines3), ``random``, ``hold``, or a stable-baselines3 ``.zip``.
+stable-baselines3), ``random``, ``hold``, another kept model by its name (``sac_cfd_21``: SAC
+trained in the CFD field) or a stable-baselines3 ``.zip``.
 
 Each episode is one single ``AOSoar-v0`` env (``--jobs`` processes run episodes in parallel) flown
 by a policy from :func:`aosoar_baselines.policies.make_policy`, seeded with the episode's seed. Per
@@ -42,7 +43,9 @@ episode (one row of ``results.csv``):
   (``aosoar_env.physics.soaring_equilibria``) inside the task's search region (the box where
   setpoints can be put, relative to the ramp's top edge; ``soaring_equilibria`` also returns
   points above the nozzle's upper lip that no setpoint reaches), mean over the flight and at
-  its end.
+  its end;
+* ``final_x_from_edge_m`` / ``final_z_above_edge_m``: where the aircraft was at the end, ahead
+  of (upstream) and above the ramp's top edge.
 
 A crashed episode's metrics cover the time it flew, and its stretches of soaring count as they
 were; the crash itself is in ``crashed`` (and its penalty in the env's reward, not in
@@ -75,7 +78,7 @@ FIELDS = (
     "time_to_soaring_s", "time_to_threshold_s", "threshold_throttle_pct", "soaring_fraction",
     "soaring_onsets", "new_spots", "mean_cost", "crashed",
     "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
-    "jet_speed_start", "slope_deg_start",
+    "final_x_from_edge_m", "final_z_above_edge_m", "jet_speed_start", "slope_deg_start",
 )  # fmt: skip
 
 
@@ -304,6 +307,8 @@ def episode_metrics(
         "termination": termination or "",
         "mean_equilibrium_distance_m": float(np.nanmean(dist)) if len(dist) else float("nan"),
         "final_equilibrium_distance_m": float(dist[-1]) if len(dist) else float("nan"),
+        "final_x_from_edge_m": float("nan"),
+        "final_z_above_edge_m": float("nan"),
         "jet_speed_start": float(log["jet_speed"][0]) if len(t) else float("nan"),
         "slope_deg_start": float(log["slope_deg"][0]) if len(t) else float("nan"),
     }
@@ -311,6 +316,12 @@ def episode_metrics(
     flown = np.ones(len(t), bool)
     if termination is not None and len(t):
         flown[-1] = False
+    if len(t):
+        from aosoar_env import physics
+
+        x_top, z_top = physics.ramp_top_edge(float(log["slope_deg"][-1]), config)
+        m["final_x_from_edge_m"] = float(log["x"][-1] - x_top)
+        m["final_z_above_edge_m"] = float(log["z"][-1] - z_top)
     zero = np.flatnonzero(soaring & flown)
     if len(zero):
         m["time_to_zero_throttle_s"] = float(t[zero[0]])
@@ -551,9 +562,15 @@ def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
 def check_jobs(policies, tasks, config: str | None = None) -> None:
     """An unknown policy or task, or a bad configuration folder, raises ``ValueError`` before
     any episode is flown."""
+    from .policies import TRAINED
+
     for p in policies:
-        if p not in POLICIES and not p.endswith(".zip"):
-            raise ValueError(f"policy: {p!r} is not one of {', '.join(POLICIES)} or a .zip")
+        kept = os.path.isfile(os.path.join(TRAINED, f"{p}.zip"))
+        if p not in POLICIES and not p.endswith(".zip") and not kept:
+            raise ValueError(
+                f"policy: {p!r} is not one of {', '.join(POLICIES)}, a model kept in"
+                f" {TRAINED} (by its name, e.g. sac_cfd_21) or a .zip"
+            )
     if config is not None:
         from aosoar_env import physics
 

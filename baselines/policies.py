@@ -11,7 +11,8 @@
 * ``"ppo"`` / ``"sac"``: the trained policy kept in ``baselines/trained/<name>_default.zip``
   (trained on the 23-entry observation; a model trained on an older, shorter observation reads
   its first entries, and one trained with other delta steps has its actions rescaled to the moves
-  it learned);
+  it learned); ``"<algo>_<task>"`` (e.g. ``"sac_cfd_21"``): the one kept there trained on another
+  task;
 * a path to a stable-baselines3 ``.zip`` (PPO or SAC), optionally as ``ppo:PATH`` / ``sac:PATH``:
   a final model or a training checkpoint (``checkpoints/<name>_<N>_steps.zip``), each with the
   observation statistics saved beside it (loaded with it; refused if they are missing while the
@@ -248,9 +249,16 @@ def make_policy(spec: str, env=None, *, seed: int = 0):
         return _check_model_fits(
             load_sb3(os.path.join(TRAINED, f"{spec}_default.zip"), spec), env, spec
         )
+    kept = os.path.join(TRAINED, f"{spec}.zip")
+    if re.fullmatch(r"(ppo|sac)_\w+", spec) and os.path.isfile(kept):
+        return _check_model_fits(load_sb3(kept, spec.split("_")[0]), env, spec)
     for algo in ("ppo", "sac"):
         if spec.startswith(algo + ":"):
             return _check_model_fits(load_sb3(spec[len(algo) + 1 :], algo), env, spec)
     if spec.endswith(".zip"):
         return _check_model_fits(load_sb3(spec), env, spec)
-    raise ValueError(f"policy: {spec!r} is not one of {', '.join(NAMES)} or a .zip file")
+    kept = sorted(f[:-4] for f in os.listdir(TRAINED) if f.endswith(".zip"))
+    raise ValueError(
+        f"policy: {spec!r} is not one of {', '.join(NAMES)}, a kept model"
+        f" ({', '.join(kept)}) or a .zip file"
+    )

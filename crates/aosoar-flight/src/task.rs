@@ -404,6 +404,22 @@ impl Task {
 mod tests {
     use super::*;
 
+    /// `model_21` is `cfd_21` in the wind model: everything but the name, the description and
+    /// the wind is the same, so the two measure the gap between the winds only.
+    #[test]
+    fn model_21_is_cfd_21_in_the_model() {
+        let cfd = Task::load("cfd_21").unwrap();
+        let mut model = Task::load("model_21").unwrap();
+        assert_eq!(model.wind, WindSpec::Model);
+        assert_ne!(cfd.wind, WindSpec::Model);
+        model.name = cfd.name.clone();
+        model.description = cfd.description.clone();
+        model.wind = cfd.wind.clone();
+        model.origin = cfd.origin.clone();
+        model.folder = cfd.folder.clone();
+        assert_eq!(model, cfd);
+    }
+
     #[test]
     fn built_in_tasks_load() {
         for (name, _) in BUILT_IN {
