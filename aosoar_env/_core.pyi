@@ -16,6 +16,7 @@ __all__ = [
     "SetpointError",
     "StateError",
     "VecEnvCore",
+    "WindComparison",
     "__version__",
     "check_config",
     "excess_updraft",
@@ -125,6 +126,34 @@ def task_settings(
     task: str,
     config: str | None = None,
 ) -> tuple[tuple[tuple[float, float], tuple[float, float]], tuple[float, float, float, float]]: ...
+
+@final
+class WindComparison:
+    def __new__(
+        cls,
+        path: str,
+        slope_deg: float,
+        jet_speed_mps: float,
+        placement: tuple[float, float] | None = None,
+        x_from_edge_m: tuple[float, float] | list[float] | None = None,
+        z_above_edge_m: tuple[float, float] | list[float] | None = None,
+        min_speed_ratio: float | None = None,
+        config: str | None = None,
+    ) -> WindComparison: ...
+    @staticmethod
+    def parameter_keys() -> list[tuple[str, float, float]]: ...
+    @staticmethod
+    def wind_toml(config: str | None = None) -> str: ...
+    def parameters(self) -> list[tuple[str, float, float, float]]: ...
+    def errors(self, values: dict[str, float]) -> tuple[float, float, int]: ...
+    def model(self, values: dict[str, float]) -> tuple[_F, _F]: ...
+    def points(self) -> tuple[_F, _F, _F, _F]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def slope_deg(self) -> float: ...
+    @property
+    def jet_speed_mps(self) -> float: ...
 
 @final
 class EnvCore:

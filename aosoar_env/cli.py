@@ -5,6 +5,7 @@
     aosoar fly --task wind_sweep --policy hold --out out/fly     # log + time series + track map
     aosoar fly --policy aosearch --per tick --every 10 --format parquet --out out/aosearch
     aosoar map --wind-speed 8.5 --slope-deg 23.2 --out out       # the excess-updraft map
+    aosoar fit-wind FIELD.csv --slope-deg 21.3 --jet-speed 8.5 --out my_configs/wind.toml
     aosoar bench                                                 # env throughput
     aosoar bench --policies aosearch aosearch_ref --task default # the policies' benchmark
 
@@ -165,6 +166,33 @@ def _positive(kind):
     return parse
 
 
+def _fit_wind(args) -> int:
+    from .errors import AOSoarError
+    from .wind_fit import fit_wind
+
+    try:
+        result = fit_wind(
+            args.field,
+            slope_deg=args.slope_deg,
+            jet_speed_mps=args.jet_speed,
+            parameters=args.params,
+            check=[(p, float(s), float(u)) for p, s, u in args.check],
+            max_evaluations=args.max_evaluations,
+            config=args.config,
+            progress=not args.quiet,
+            guard=not args.no_guard,
+            prior_weight=args.prior_weight,
+        )
+    except (ValueError, AOSoarError) as e:
+        print(f"aosoar fit-wind: {e}", file=sys.stderr)
+        return 2
+    print(result.table())
+    print(f"\n{result.evaluations} model solves; wrote {result.write_toml(args.out)}")
+    plot = args.plot or os.path.join(os.path.dirname(args.out), "wind_fit.png")
+    print(f"figure: {result.plot(plot)}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="aosoar",
@@ -204,6 +232,50 @@ def parser() -> argparse.ArgumentParser:
     m.add_argument("--out", default="out", help="output folder or .png path (default: out)")
     m.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
 
+    w = sub.add_parser(
+        "fit-wind",
+        help="fit the wind model's physical parameters to a gridded field; write a wind.toml",
+        description="Fit the built-in wind model's physical parameters (hall pressure, nozzle"
+        " boundary layer, mixing layers, separated region; docs/wind.md) to a CSV field, print"
+        " the flow-angle and speed errors in the soaring box before and after (for the --check"
+        " fields too), write the configuration's wind.toml with the fitted values to --out and"
+        " a figure of the fields and their differences beside it.",
+    )
+    w.add_argument("field", help="CSV in the format of ../shared/data/ojf-cfd/")
+    w.add_argument("--slope-deg", type=float, required=True, help="slope the field was made at")
+    w.add_argument(
+        "--jet-speed", type=_positive(float), required=True, help="jet speed it was made at, m/s"
+    )
+    w.add_argument(
+        "--out", required=True, help="the wind.toml to write (e.g. my_configs/wind.toml)"
+    )
+    w.add_argument(
+        "--check",
+        nargs=3,
+        action="append",
+        default=[],
+        metavar=("CSV", "SLOPE_DEG", "JET_SPEED"),
+        help="another field to report before and after, not fitted (repeatable)",
+    )
+    w.add_argument("--params", nargs="+", help="parameters to fit (default: all of them)")
+    w.add_argument(
+        "--no-guard",
+        action="store_true",
+        help="let the fit worsen a --check field more than it improves the fitted one",
+    )
+    w.add_argument(
+        "--max-evaluations", type=_positive(int), default=150, help="model solves at most"
+    )
+    w.add_argument(
+        "--prior-weight",
+        type=float,
+        default=2.0,
+        help="weight of the pull to the configured values (deg + %% per range squared; 0: none)",
+    )
+    w.add_argument("--plot", help="figure path (default: wind_fit.png beside --out)")
+    w.add_argument("--config", help="configuration folder to start from (default: configs/)")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+
     b = sub.add_parser(
         "bench",
         help="env throughput (aosoar_env.benchmarks); with --policies, the policy benchmark",
@@ -240,6 +312,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(benchmarks.main(rest, prog="aosoar bench") or 0)
     if rest:
         p.error(f"unrecognized arguments: {' '.join(rest)}")
+
+    if args.command == "fit-wind":
+        return _fit_wind(args)
 
     if args.command == "map":
         from .plots import excess_updraft_map

@@ -359,3 +359,68 @@ def track_map(
     fig.tight_layout()
     fig.savefig(path)
     return os.fspath(path)
+
+
+def _on_grid(x, z, *values):
+    """Scattered nodes of a regular grid as 2-D arrays (NaN where no node), with the axes."""
+    xs, ix = np.unique(np.round(x, 6), return_inverse=True)
+    zs, iz = np.unique(np.round(z, 6), return_inverse=True)
+    out = []
+    for v in values:
+        a = np.full((len(zs), len(xs)), np.nan)
+        a[iz, ix] = v
+        out.append(a)
+    return xs, zs, out
+
+
+def wind_fit_figure(result, path: str) -> str:
+    """A :class:`aosoar_env.wind_fit.FitResult` as a PNG: per field (rows), its speed (/ jet
+    speed), the model's speed minus the field's (% of the field's) and flow angle minus the
+    field's (deg), each before and after the fit, in the comparison box relative to the top
+    edge."""
+    rows = len(result.fields)
+    fig, axes = _figure((17, 3.2 * rows), squeeze=False, nrows=rows, ncols=5)
+    angle = lambda u, w: np.degrees(np.arctan2(w, -u))  # noqa: E731
+    for r, (report, comp) in enumerate(zip(result.fields, result._comparisons, strict=True)):
+        x, z, uf, wf = comp.points()
+        ub, wb = comp.model({})
+        ua, wa = comp.model(result.values)
+        x_top, z_top = physics.ramp_top_edge(report.slope_deg, result.config)
+        jet = report.jet_speed_mps
+        sf = np.hypot(uf, wf)
+        wrap = lambda d: (d + 180.0) % 360.0 - 180.0  # noqa: E731
+        panels = [
+            (sf / jet, "field speed / U", "viridis", (0.8, 1.8)),
+            (100 * (np.hypot(ub, wb) - sf) / sf, "speed model - field, before (%)", "RdBu_r", 15),
+            (100 * (np.hypot(ua, wa) - sf) / sf, "speed model - field, after (%)", "RdBu_r", 15),
+            (wrap(angle(ub, wb) - angle(uf, wf)), "angle model - field, before (deg)", "RdBu_r", 8),
+            (wrap(angle(ua, wa) - angle(uf, wf)), "angle model - field, after (deg)", "RdBu_r", 8),
+        ]
+        xs, zs, grids = _on_grid(x - x_top, z - z_top, *[p[0] for p in panels])
+        for c, ((_, title, cmap, lim), g) in enumerate(zip(panels, grids, strict=True)):
+            ax = axes[r][c]
+            vmin, vmax = lim if isinstance(lim, tuple) else (-lim, lim)
+            mesh = ax.pcolormesh(xs, zs, g, cmap=cmap, vmin=vmin, vmax=vmax, shading="nearest")
+            fig.colorbar(mesh, ax=ax)
+            ax.invert_xaxis()
+            ax.set_aspect("equal")
+            ax.set_title(title, fontsize=9)
+            if c == 0:
+                role = "fitted" if report.fitted else "check"
+                ax.set_ylabel(
+                    f"{os.path.basename(report.name)} ({role})\nabove the top edge (m)", fontsize=8
+                )
+            if r == rows - 1:
+                ax.set_xlabel("ahead of the top edge (m, upstream)")
+        b, a = report.before, report.after
+        axes[r][4].text(
+            0.02,
+            0.02,
+            f"before {b[0]:.2f} deg, {b[1]:.1f} %\nafter {a[0]:.2f} deg, {a[1]:.1f} %",
+            transform=axes[r][4].transAxes,
+            fontsize=8,
+            va="bottom",
+        )
+    fig.tight_layout()
+    fig.savefig(path)
+    return path

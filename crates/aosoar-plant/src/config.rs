@@ -14,6 +14,18 @@ const DEFAULT_TUNNEL: &str = include_str!("../../../configs/tunnel.toml");
 const DEFAULT_WIND: &str = include_str!("../../../configs/wind.toml");
 const DEFAULT_SIMULATION: &str = include_str!("../../../configs/simulation.toml");
 
+/// The text of a built-in configuration file (`aircraft.toml`, `tunnel.toml`, `wind.toml`,
+/// `simulation.toml`), the one a folder without that file reads.
+pub fn builtin_file(name: &str) -> Option<&'static str> {
+    match name {
+        "aircraft.toml" => Some(DEFAULT_AIRCRAFT),
+        "tunnel.toml" => Some(DEFAULT_TUNNEL),
+        "wind.toml" => Some(DEFAULT_WIND),
+        "simulation.toml" => Some(DEFAULT_SIMULATION),
+        _ => None,
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MassProperties {

@@ -38,6 +38,7 @@ struct Context {
 }
 
 mod errors;
+mod wind_fit;
 use errors::{state_error, value_error};
 
 /// A configuration folder as the cache knows it: its path and its files' modification times, so
@@ -553,6 +554,7 @@ fn excess_updraft<'py>(
 
 #[pyfunction]
 #[pyo3(signature = (wind_speed, slope_deg, dx=0.02, model="builtin", csv_jet_speed=None, config=None, task=None, wind=None))]
+#[allow(clippy::too_many_arguments)]
 fn soaring_equilibria<'py>(
     py: Python<'py>,
     wind_speed: f64,
@@ -1477,6 +1479,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_names, m)?)?;
     m.add_function(wrap_pyfunction!(task_settings, m)?)?;
     errors::add_to(m)?;
+    m.add_class::<wind_fit::WindComparison>()?;
     m.add_class::<EnvCore>()?;
     m.add_class::<VecEnvCore>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

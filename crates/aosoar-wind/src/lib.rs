@@ -15,6 +15,7 @@
 pub mod banded;
 pub mod cache;
 pub mod field;
+pub mod fit;
 pub mod freestream;
 pub mod gridded;
 pub mod params;
@@ -23,6 +24,7 @@ pub mod spec;
 pub mod turbulence;
 pub mod viscous;
 
+pub use fit::{CompareBox, Comparison, FieldErrors, FitParameter};
 pub use gridded::{FieldSet, Grid, GriddedWind, Placement, WindError};
 pub use params::{FieldParams, LayerParams, SolverParams, TurbulenceParams, WindParams};
 pub use source::{WindField, WindSource};
