@@ -10,7 +10,7 @@ import pytest
 
 import aosoar_env  # noqa: F401  (registers AOSoar-v0)
 from aosoar_env import physics
-from aosoar_env.errors import ConfigError, FieldError
+from aosoar_env.errors import AOSoarError, ConfigError, FieldError
 from aosoar_env.sb3 import AOSoarSB3VecEnv
 from aosoar_env.vector import AOSoarVectorEnv
 
@@ -190,3 +190,22 @@ def test_bad_fields_are_refused_at_load(cfd_dir, tmp_path):
         bad_toml = tmp_path / "w.toml"
         bad_toml.write_text('wind = "cfd"\n')
         make(bad_toml)
+
+
+def test_fields_at_one_slope_and_two_jet_speeds_are_linear_in_the_jet_speed(cfd_dir):
+    x, z, u, w = cfd_arrays(cfd_dir / FIELD_21)
+    slow = {"x": x, "z": z, "u": u, "w": w, "slope_deg": 21.3, "jet_speed_mps": 8.5}
+    fast = {**slow, "w": 2 * w, "jet_speed_mps": 10.0}
+    both = {"fields": [slow, fast]}
+    pt = (-2.0, 2.0)  # above the top edge, inside the field
+    args = {"slope_deg": 21.3}
+    w_slow = physics.wind(*pt, wind_speed=8.5, wind={"fields": [slow]}, **args)[1]
+    w_fast = physics.wind(*pt, wind_speed=10.0, wind={"fields": [fast]}, **args)[1]
+    mid = physics.wind(*pt, wind_speed=9.25, wind=both, **args)[1]
+    assert mid == pytest.approx(9.25 * 0.5 * (w_slow / 8.5 + w_fast / 10.0), rel=1e-5)
+    assert physics.wind(*pt, wind_speed=12.0, wind=both, **args)[1] == pytest.approx(
+        12.0 * w_fast / 10.0, rel=1e-5
+    )
+    # Its updraft doubled at 10 m/s, no standby needs 20 % at 8.9 m/s: refused at make.
+    with pytest.raises(AOSoarError, match="no standby position needing 20 % at jet 8.90"):
+        gym.make("AOSoar-v0", task="cfd_21", wind=both)

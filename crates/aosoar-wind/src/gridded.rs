@@ -581,16 +581,26 @@ impl WindField for GriddedWind {
     }
 }
 
-/// Gridded fields at several slopes, linear in the slope between neighbours (each scaled to unit
-/// jet speed first). A slope outside the set's takes the nearest end's field; tasks and episode
-/// options are checked against the set's slopes before they fly (`aosoar-flight`).
+/// Gridded fields at several slopes, linear in the slope between neighbours, or at one slope and
+/// several jet speeds, linear in the jet speed between neighbours (each field scaled to unit jet
+/// speed first, so between two speeds the field's shape moves from one to the other: the
+/// Reynolds-number dependence the fields hold). Outside the set's slopes or speeds the nearest
+/// end's field stands, scaled by U / U_field; tasks and episode options are checked against the
+/// set's slopes before they fly (`aosoar-flight`).
 pub struct FieldSet {
     fields: Vec<GriddedWind>,
+    axis: Axis,
+}
+
+/// What a [`FieldSet`]'s fields are spread over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axis {
+    Slope,
+    JetSpeed,
 }
 
 impl FieldSet {
-    /// Fields with distinct slopes (one field per slope: fields at one slope and several jet
-    /// speeds are not interpolated).
+    /// Fields at distinct slopes, or at one slope and distinct jet speeds.
     pub fn new(mut fields: Vec<GriddedWind>, origin: &str) -> Result<Self, WindError> {
         if fields.is_empty() {
             return Err(WindError::new(origin, "wind.fields: no fields"));
@@ -602,22 +612,38 @@ impl FieldSet {
             })?;
             slopes.push(s);
         }
-        fields.sort_by(|a, b| a.slope_deg.unwrap().total_cmp(&b.slope_deg.unwrap()));
+        let one_slope = slopes.iter().all(|s| *s == slopes[0]);
+        let axis = if one_slope && fields.len() > 1 {
+            Axis::JetSpeed
+        } else {
+            Axis::Slope
+        };
+        let key = |f: &GriddedWind| match axis {
+            Axis::Slope => f.slope_deg.unwrap(),
+            Axis::JetSpeed => f.jet_speed_mps,
+        };
+        fields.sort_by(|a, b| key(a).total_cmp(&key(b)));
         for p in fields.windows(2) {
-            if p[0].slope_deg == p[1].slope_deg {
-                return Err(WindError::new(
-                    origin,
-                    format!(
-                        "wind.fields: {} and {} are both at {} deg; give one field per slope \
-                         (fields at several jet speeds at one slope are not interpolated)",
+            if key(&p[0]) == key(&p[1]) {
+                let message = match axis {
+                    Axis::JetSpeed => format!(
+                        "wind.fields: {} and {} are both at {} deg and {} m/s; give one field per \
+                         slope and jet speed",
+                        p[0].name, p[1].name, slopes[0], p[0].jet_speed_mps
+                    ),
+                    Axis::Slope => format!(
+                        "wind.fields: {} and {} are both at {} deg among fields at other slopes; \
+                         give one field per slope (fields at several jet speeds are interpolated \
+                         only when all are at one slope)",
                         p[0].name,
                         p[1].name,
                         p[0].slope_deg.unwrap()
                     ),
-                ));
+                };
+                return Err(WindError::new(origin, message));
             }
         }
-        Ok(Self { fields })
+        Ok(Self { fields, axis })
     }
 
     pub fn fields(&self) -> &[GriddedWind] {
@@ -626,6 +652,29 @@ impl FieldSet {
 
     fn slope(&self, k: usize) -> f64 {
         self.fields[k].slope_deg.expect("checked in new")
+    }
+
+    /// Node `k`'s place on the set's axis: its slope (deg) or its jet speed (m/s).
+    fn coordinate(&self, k: usize) -> f64 {
+        match self.axis {
+            Axis::Slope => self.slope(k),
+            Axis::JetSpeed => self.fields[k].jet_speed_mps,
+        }
+    }
+
+    /// The node at or below `c` on the axis and the weight of the one above; the ends clamp.
+    fn bracket_axis(&self, c: f64) -> (i64, f64) {
+        let n = self.fields.len();
+        // At or below the first node, and NaN: the first field.
+        if c.is_nan() || c <= self.coordinate(0) {
+            return (0, 0.0);
+        }
+        if c >= self.coordinate(n - 1) {
+            return (n as i64 - 1, 0.0);
+        }
+        let k = (0..n - 1).rfind(|&k| self.coordinate(k) <= c).unwrap_or(0);
+        let w = (c - self.coordinate(k)) / (self.coordinate(k + 1) - self.coordinate(k));
+        (k as i64, w)
     }
 }
 
@@ -638,20 +687,19 @@ impl WindField for FieldSet {
         &self.fields[0].params
     }
 
+    /// Over jet speeds: the slowest field (the sampler asks [`WindField::bracket_at`]).
     fn bracket(&self, slope_deg: f64) -> (i64, f64) {
-        let n = self.fields.len();
-        // At or below the first slope, and NaN: the first field.
-        if slope_deg.is_nan() || slope_deg <= self.slope(0) {
-            return (0, 0.0);
+        match self.axis {
+            Axis::Slope => self.bracket_axis(slope_deg),
+            Axis::JetSpeed => (0, 0.0),
         }
-        if slope_deg >= self.slope(n - 1) {
-            return (n as i64 - 1, 0.0);
+    }
+
+    fn bracket_at(&self, slope_deg: f64, jet_speed_mps: f64) -> (i64, f64) {
+        match self.axis {
+            Axis::Slope => self.bracket_axis(slope_deg),
+            Axis::JetSpeed => self.bracket_axis(jet_speed_mps),
         }
-        let k = (0..n - 1)
-            .rfind(|&k| self.slope(k) <= slope_deg)
-            .unwrap_or(0);
-        let w = (slope_deg - self.slope(k)) / (self.slope(k + 1) - self.slope(k));
-        (k as i64, w)
     }
 
     fn node(&self, k: i64) -> Arc<Field> {
@@ -664,28 +712,40 @@ impl WindField for FieldSet {
     }
 
     fn node_slopes_deg(&self) -> Vec<f64> {
-        (0..self.fields.len()).map(|k| self.slope(k)).collect()
+        let mut s: Vec<f64> = (0..self.fields.len()).map(|k| self.slope(k)).collect();
+        s.dedup();
+        s
     }
 
-    /// Where both fields around the slope hold data.
+    /// Where both fields around the slope hold data (over jet speeds: where all of them do).
     fn coverage(&self, slope_deg: f64) -> Option<((f64, f64), (f64, f64))> {
-        let (k, w) = self.bracket(slope_deg);
-        let a = self.node(k).extent();
-        if w == 0.0 {
-            return Some(a);
-        }
-        let b = self.node(k + 1).extent();
-        Some((
-            (a.0.0.max(b.0.0), a.0.1.min(b.0.1)),
-            (a.1.0.max(b.1.0), a.1.1.min(b.1.1)),
-        ))
+        let nodes: Vec<i64> = match self.axis {
+            Axis::JetSpeed => (0..self.fields.len() as i64).collect(),
+            Axis::Slope => {
+                let (k, w) = self.bracket(slope_deg);
+                if w == 0.0 { vec![k] } else { vec![k, k + 1] }
+            }
+        };
+        nodes.iter().map(|&k| self.node(k).extent()).reduce(|a, b| {
+            (
+                (a.0.0.max(b.0.0), a.0.1.min(b.0.1)),
+                (a.1.0.max(b.1.0), a.1.1.min(b.1.1)),
+            )
+        })
     }
 
     fn describe(&self) -> String {
         let names: Vec<String> = self
             .fields
             .iter()
-            .map(|f| format!("{} ({} deg)", f.name, f.slope_deg.unwrap_or(f64::NAN)))
+            .map(|f| {
+                format!(
+                    "{} ({} deg, {} m/s)",
+                    f.name,
+                    f.slope_deg.unwrap_or(f64::NAN),
+                    f.jet_speed_mps
+                )
+            })
             .collect();
         format!("gridded fields {}", names.join(", "))
     }
@@ -913,6 +973,60 @@ mod tests {
             .err()
             .unwrap();
         assert!(e.message.contains("one field per slope"), "{e}");
+    }
+
+    /// Fields at one slope and two jet speeds: linear in the jet speed between them at unit
+    /// speed (here the updraft per unit speed goes from 1/8 at 8 m/s to 3/12 at 12 m/s), the
+    /// nearest one beyond them; a mix of slopes and speeds is refused.
+    #[test]
+    fn a_set_at_one_slope_is_linear_in_the_jet_speed_between_its_fields() {
+        let (geo, p) = crate::repository_config().unwrap();
+        let place = Placement::Origin {
+            x_origin_m: 5.0,
+            z_origin_m: 0.5,
+        };
+        let field = |slope: f64, jet: f64, w: f64| {
+            GriddedWind::new(
+                &ramp_grid(slope, -jet, w),
+                jet,
+                Some(slope),
+                place,
+                geo.clone(),
+                p.clone(),
+                None,
+            )
+            .unwrap()
+        };
+        let set = FieldSet::new(vec![field(23.0, 12.0, 3.0), field(23.0, 8.0, 1.0)], "t").unwrap();
+        assert_eq!(set.slope_range_deg(), (23.0, 23.0));
+        assert_eq!(set.node_slopes_deg(), vec![23.0]);
+        assert_eq!(set.bracket_at(23.0, 10.0), (0, 0.5));
+        let src = WindSource::new(set);
+        let mut s = src.sampler();
+        let pt = [-4.5, 0.0, 3.0];
+        for (jet, w_per_speed) in [(8.0, 1.0 / 8.0), (10.0, 0.1875), (12.0, 0.25), (14.0, 0.25)] {
+            s.set_conditions(jet, 23.0);
+            let v = s.mean(pt).velocity;
+            assert!(
+                (v[2] - jet * w_per_speed).abs() < 1e-4 && (v[0] + jet).abs() < 1e-4,
+                "{jet}: {v:?}"
+            );
+        }
+        let e = FieldSet::new(
+            vec![
+                field(21.0, 8.0, 1.0),
+                field(21.0, 10.0, 1.0),
+                field(25.0, 8.0, 1.0),
+            ],
+            "t",
+        )
+        .err()
+        .unwrap();
+        assert!(e.message.contains("only when all are at one slope"), "{e}");
+        let e = FieldSet::new(vec![field(21.0, 8.0, 1.0), field(21.0, 8.0, 2.0)], "t")
+            .err()
+            .unwrap();
+        assert!(e.message.contains("slope and jet speed"), "{e}");
     }
 
     #[test]

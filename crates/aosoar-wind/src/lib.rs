@@ -242,7 +242,7 @@ impl WindSampler {
         };
         {
             let src = self.source.field();
-            let (k, w) = src.bracket(slope_deg);
+            let (k, w) = src.bracket_at(slope_deg, self.jet_speed);
             if self.bin != Some(k) {
                 self.fa = src.node(k);
                 self.fb = self.fa.clone(); // the upper node is fetched only when needed

@@ -25,6 +25,13 @@ pub trait WindField: Send + Sync {
     /// The node at or below `slope_deg` and the weight of the node above it (0 on a node).
     fn bracket(&self, slope_deg: f64) -> (i64, f64);
 
+    /// [`WindField::bracket`] at a jet speed too (m/s): what the sampler asks. A field whose
+    /// nodes are at several jet speeds (a set of fields at one slope) brackets the jet speed;
+    /// every other field ignores it (its nodes are at unit jet speed, the wind linear in it).
+    fn bracket_at(&self, slope_deg: f64, _jet_speed_mps: f64) -> (i64, f64) {
+        self.bracket(slope_deg)
+    }
+
     /// Node `k`'s field at unit jet speed.
     fn node(&self, k: i64) -> Arc<Field>;
 
