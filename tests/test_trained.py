@@ -13,16 +13,21 @@ import aosoar_env  # noqa: F401
 from aosoar_baselines.policies import TRAINED, make_policy
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_trained_policy_loads_acts_and_has_its_record(algo):
-    record_path = os.path.join(TRAINED, f"{algo}_default.json")
+@pytest.mark.parametrize(
+    ("algo", "task"), [("ppo", "default"), ("sac", "default"), ("sac", "cfd_21")]
+)
+def test_trained_policy_loads_acts_and_has_its_record(algo, task, request):
+    if task == "cfd_21":
+        request.getfixturevalue("cfd_dir")  # skips without the shared CFD fields
+    name = algo if task == "default" else f"{algo}_{task}"
+    record_path = os.path.join(TRAINED, f"{algo}_{task}.json")
     with open(record_path) as f:
         record = json.load(f)
-    assert record["algo"] == algo and record["task"] == "default"
+    assert record["algo"] == algo and record["task"] == task
     assert record["command"].startswith("python -m aosoar_baselines.train")
     assert record["decisions"] > 0 and "seed" in record
-    env = gym.make("AOSoar-v0", task="default", decision_period_s=1.0, horizon_s=3.0)
-    policy = make_policy(algo, env, seed=0)
+    env = gym.make("AOSoar-v0", task=task, decision_period_s=1.0, horizon_s=3.0)
+    policy = make_policy(name, env, seed=0)
     # Trained on the whole observation of today's env: nothing is left out or rescaled.
     assert policy.obs_len is None and policy.action_scale == 1.0
     # Trained on normalised observations, it acts on them: the statistics came with it.
