@@ -848,6 +848,25 @@ mod tests {
         Grid::from_arrays("ramp", &x, &z, &us, &ws).unwrap()
     }
 
+    /// [`ramp_grid`] made at `jet` m/s (u = -jet, updraft `w`), placed by origin (5, 0.5).
+    fn ramp_field(slope: f64, jet: f64, w: f64) -> GriddedWind {
+        let (geo, p) = crate::repository_config().unwrap();
+        let place = Placement::Origin {
+            x_origin_m: 5.0,
+            z_origin_m: 0.5,
+        };
+        GriddedWind::new(
+            &ramp_grid(slope, -jet, w),
+            jet,
+            Some(slope),
+            place,
+            geo,
+            p,
+            None,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn the_top_edge_is_found_in_the_solid_cells_and_placed_on_the_tunnels() {
         let g = ramp_grid(23.0, -8.0, 1.0);
@@ -935,23 +954,7 @@ mod tests {
 
     #[test]
     fn a_set_is_linear_in_the_slope_between_its_fields() {
-        let (geo, p) = crate::repository_config().unwrap();
-        let place = Placement::Origin {
-            x_origin_m: 5.0,
-            z_origin_m: 0.5,
-        };
-        let field = |slope: f64, w: f64| {
-            GriddedWind::new(
-                &ramp_grid(slope, -8.0, w),
-                8.0,
-                Some(slope),
-                place,
-                geo.clone(),
-                p.clone(),
-                None,
-            )
-            .unwrap()
-        };
+        let field = |slope: f64, w: f64| ramp_field(slope, 8.0, w);
         let set = FieldSet::new(vec![field(25.0, 2.0), field(21.0, 1.0)], "t.toml").unwrap();
         assert_eq!(set.slope_range_deg(), (21.0, 25.0));
         assert_eq!(set.bracket(23.0), (0, 0.5));
@@ -980,23 +983,7 @@ mod tests {
     /// nearest one beyond them; a mix of slopes and speeds is refused.
     #[test]
     fn a_set_at_one_slope_is_linear_in_the_jet_speed_between_its_fields() {
-        let (geo, p) = crate::repository_config().unwrap();
-        let place = Placement::Origin {
-            x_origin_m: 5.0,
-            z_origin_m: 0.5,
-        };
-        let field = |slope: f64, jet: f64, w: f64| {
-            GriddedWind::new(
-                &ramp_grid(slope, -jet, w),
-                jet,
-                Some(slope),
-                place,
-                geo.clone(),
-                p.clone(),
-                None,
-            )
-            .unwrap()
-        };
+        let field = ramp_field;
         let set = FieldSet::new(vec![field(23.0, 12.0, 3.0), field(23.0, 8.0, 1.0)], "t").unwrap();
         assert_eq!(set.slope_range_deg(), (23.0, 23.0));
         assert_eq!(set.node_slopes_deg(), vec![23.0]);
