@@ -36,7 +36,7 @@ episode (one row of ``results.csv``):
 * ``new_spots``: how many of those stretches began at a new spot after the conditions changed:
   the setpoint at least one smallest search step (``configs/aosearch.toml``: 0.05 m) from where
   the previous stretch ended, and the jet speed or the slope changed since that stretch began
-  (more than 0.05 m/s or 0.05 deg). This is issue #5's "searches again and finds a new spot";
+  (more than 0.05 m/s or 0.05 deg). This is "searches again and finds a new spot";
 * ``mean_cost``: the AOSearch cost averaged over the decisions; ``crashed`` and ``termination``;
 * ``mean_equilibrium_distance_m`` / ``final_equilibrium_distance_m``: the distance from the aircraft
   to the nearest stable zero-throttle equilibrium of the current conditions in the task's wind
@@ -69,7 +69,7 @@ import numpy as np
 
 POLICIES = ("aosearch", "aosearch_ref", "ppo", "sac", "random", "hold")
 TASKS = ("default", "wind_sweep", "slope_sweep")
-SOARED_PCT = 1.0  # issue #5: zero-throttle soaring is mean throttle < 1 % (logs without the
+SOARED_PCT = 1.0  # zero-throttle soaring is mean throttle < 1 % (logs without the
 # env's own ``soared`` column; the env flags it with its task's ``soared_throttle_pct``, 1 %) ...
 SOARED_FOR_S = 10.0  # ... for at least 10 s
 FIELDS = (

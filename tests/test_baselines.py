@@ -1,4 +1,4 @@
-"""Issue #5: AOSearch exactly as the paper's Algorithm 1, the policy factory, and the benchmark's
+"""AOSearch exactly as the paper's Algorithm 1, the policy factory, and the benchmark's
 metrics and files."""
 
 import os
@@ -599,7 +599,7 @@ def test_aosearch_flown_in_the_env_searches_stays_and_soars(task):
     """AOSearch itself in the env, one held-out seed per paper case, the whole flight: no crash;
     each setpoint move follows Algorithm 1 (a stay after a decision under the threshold, else
     one axis, no longer than the step the cost calls for: the task's search region may clip
-    it); and it reaches zero-throttle soaring (>= 10 s under 1 %), as issue #5 asks on both
+    it); and it reaches zero-throttle soaring (>= 10 s under 1 %), as the benchmark asks on both
     tasks; on `wind_sweep` also at <= 1 % mean throttle while soaring (paper 0.25 %)."""
     ep = benchmark.fly_episode("aosearch", task, 1000)
     log = ep["log"]

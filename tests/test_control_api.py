@@ -84,7 +84,7 @@ def test_bad_input_raises(kwargs, match):
 
 
 def test_fly_holds_position_in_the_bare_jet_on_38_percent_throttle():
-    # Issue #3: no ramp (slope 0, the plate flat at lip height), jet 8.5 m/s, a setpoint in the
+    # Required: no ramp (slope 0, the plate flat at lip height), jet 8.5 m/s, a setpoint in the
     # jet core: within +-5 cm after settling, with 38 +- 4 % throttle.
     sp = [-1.5, 0.0, 1.4]
     log = physics.fly(sp, 20.0, wind_speed=8.5, slope_deg=0.0, seed=3, every=10)

@@ -1,4 +1,4 @@
-"""The Gymnasium environment AOSoar-v0 (issue #4, first part: the single env)."""
+"""The Gymnasium environment AOSoar-v0: the single env."""
 
 import gymnasium as gym
 import numpy as np

@@ -84,7 +84,7 @@ def test_soaring_equilibria_are_zeros_of_the_excess_updraft():
     # Stable points: positive below (lifted), negative above (sinks back).
     s = eq.stable.astype(bool)
     assert np.all(below[s] > 0) and np.all(above[s] < 0)
-    # A band of them crosses issue #2's window ahead of the top edge: a stable one on every
+    # A band of them crosses the paper's window ahead of the top edge: a stable one on every
     # vertical line from the edge to 1.5 m ahead, at most 1.5 m above it.
     x_top, z_top = physics.ramp_top_edge(23.2)
     for dx in np.arange(0.0, 1.51, 0.1):

@@ -1,4 +1,4 @@
-"""Seeing it (issue #4): rendering, flight logs, their plots and the command line."""
+"""Seeing it: rendering, flight logs, their plots and the command line."""
 
 import warnings
 
@@ -242,7 +242,7 @@ def test_cli_reports_bad_input_without_a_traceback(tmp_path, capsys):
 
 
 def test_cli_bench_measures_the_env(capsys):
-    """`aosoar bench` (the env's throughput, issue #4) runs end to end on a tiny budget and prints
+    """`aosoar bench` (the env's throughput) runs end to end on a tiny budget and prints
     each of its figures; the figures themselves are benchmarks (docs/performance.md), not tested."""
     assert cli.main(["bench", "--rounds", "2", "--steps", "1", "--decisions", "3"]) == 0
     out = capsys.readouterr().out

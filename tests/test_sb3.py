@@ -1,4 +1,4 @@
-"""The stable-baselines3 side of issue #4: SB3's check_env on the single env, and the SB3 VecEnv
+"""The stable-baselines3 side of the env: SB3's check_env on the single env, and the SB3 VecEnv
 over the Rust batch (seeding, same-step autoreset, terminal observations)."""
 
 import gymnasium as gym

@@ -813,7 +813,7 @@ impl<const NV: usize, const NU: usize, const NR: usize> Scaled<NV, NU, NR> {
         self.residual(&u, &mut dt, &mut db);
         let cost = sumsq(&dt[..n_v]) + sumsq(&db[..n_u]);
         // The solution has the full capacity whatever the work space's; entries from `n_u` on
-        // stay 0 and `Free`, as before.
+        // stay at their initial 0 and `Free`.
         let mut saturation = [Saturation::Free; MAX_INPUTS];
         for i in 0..n_u {
             if self.lo[i] == self.hi[i] {

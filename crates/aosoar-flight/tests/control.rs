@@ -1,5 +1,6 @@
-//! Closed-loop tests of the paper's controller (issue #3) on the simulated plant. Tolerances are
-//! the issue's; durations are the issue's or say why.
+//! Closed-loop tests of the paper's controller on the simulated plant. Tolerances are the
+//! controller's requirements (docs/control.md, "Requirements, measured"); durations are theirs
+//! or say why.
 
 use aosoar_autopilot::ControllerConfig;
 use aosoar_flight::{CostGains, Flight, Schedule, Setup};
@@ -144,11 +145,11 @@ fn standby_hold_within_5_cm() {
     assert!((thr - 20.0).abs() <= 5.0, "the standby needs about 20 %");
 }
 
-/// Issue #3: placed at a zero-throttle equilibrium, the throttle settles below 1 % within 30 s and
+/// Required: placed at a zero-throttle equilibrium, the throttle settles below 1 % within 30 s and
 /// stays there (5 s means, the search's averaging window), position held within 10 cm.
 #[test]
 fn zero_throttle_at_an_equilibrium() {
-    // The issue's 8.5 m/s and 23.2 deg, then the faster jets of `wind_sweep` (9.8 m/s) and of
+    // The requirement's 8.5 m/s and 23.2 deg, then the faster jets of `wind_sweep` (9.8 m/s) and of
     // `default`'s corner (10 m/s, 26 deg), whose equilibria need the nose 17-20 deg down
     // (pitch = alpha + flight path): the same gains hold them all.
     for (seed, jet, slope, dx) in [
@@ -178,7 +179,7 @@ fn zero_throttle_at_an_equilibrium() {
     }
 }
 
-/// Issue #3: a 0.3 m setpoint step in x or z settles within 5 s (within 5 cm, the hold
+/// Required: a 0.3 m setpoint step in x or z settles within 5 s (within 5 cm, the hold
 /// tolerance, and stays) without a crash.
 #[test]
 fn setpoint_steps_settle_within_5_s() {
@@ -214,7 +215,7 @@ fn setpoint_steps_settle_within_5_s() {
     }
 }
 
-/// Issue #3: changing the jet speed 8.5 -> 9.8 m/s or the slope in flight: no crash, and the
+/// Required: changing the jet speed 8.5 -> 9.8 m/s or the slope in flight: no crash, and the
 /// throttle rises where the setpoint stops being soarable.
 #[test]
 fn conditions_change_in_flight() {
@@ -230,7 +231,7 @@ fn conditions_change_in_flight() {
         mean_between(&tr, 120.0, 140.0, &tr.throttle),
     );
     println!("jet 8.5 -> 9.8: throttle {before:.2} % -> {after:.2} %");
-    // "Stops being soarable" by issue #5's own measure: from zero-throttle soaring (a mean under
+    // "Stops being soarable" by the benchmark's measure: from zero-throttle soaring (a mean under
     // 1 %) to more. (Whether the signal restarts AOSearch is its threshold's matter: 4.2 % is a
     // cost of ~40, under 43, docs/aosearch.md.)
     assert!(before < 1.0 && after > 1.0);
@@ -303,7 +304,7 @@ fn surplus_below_the_band_is_climbed_not_run_upstream() {
     }
 }
 
-/// Issue #3: 30 minutes with turbulence at the tunnel's levels, no crash and no NaN, for 20 seeds,
+/// Required: 30 minutes with turbulence at the tunnel's levels, no crash and no NaN, for 20 seeds,
 /// at the standby position and on the zero-throttle band (run on all cores).
 #[test]
 fn thirty_minutes_for_twenty_seeds() {

@@ -1,5 +1,6 @@
 //! Physics tests of the plant against the paper (../shared/seed/aosoar-paper.tex) and against
-//! physics. Tolerances are the issue's (from the paper) or follow from the numerics.
+//! physics. Tolerances are the model's requirements (from the paper, docs/physics.md) or follow
+//! from the numerics.
 
 use aosoar_plant::actuators::ActuatorCommand;
 use aosoar_plant::aero::Surfaces;
@@ -163,7 +164,7 @@ fn stable_points(jet: f64, slope: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Issue #2 / paper Sec. V: at 8.5 m/s and 23.2 deg the zero-throttle equilibria lie near the top
+/// Paper Sec. V: at 8.5 m/s and 23.2 deg the zero-throttle equilibria lie near the top
 /// edge (1 m behind to 1.5 m ahead of it, at most 1.5 m above), in a band 5-30 cm tall (paper:
 /// 10-20 cm) where |excess updraft| < 0.1 m/s. What holds, and is asserted: a band of stable
 /// equilibria crosses the whole window ahead of the edge (one on every vertical line from the edge
@@ -222,7 +223,7 @@ fn bands(source: &WindSource, jet: f64, slope: f64) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-/// The issue's band targets that the model misses (docs/physics.md), measured the same way on the
+/// The band targets that the model misses (docs/physics.md), measured the same way on the
 /// two shared CFD fields themselves, with the same polar, at 8.5 m/s: the CFD misses them too.
 /// Its stable equilibria also go on more than 1 m behind the edge (the crest's shear layer) and
 /// more than 1.5 m ahead of it; behind the edge its bands are also mostly under 5 cm (the shear

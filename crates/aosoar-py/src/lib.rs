@@ -838,7 +838,7 @@ fn load_task(
     task.validate().map_err(value_error)?;
     task.check_ticks(ctx.config.dt_s()).map_err(value_error)?;
     // The wind of every slope the task flies, solved now (once per process and configuration,
-    // in parallel): resets then never wait for a solve (issue #4: well under 10 ms).
+    // in parallel): resets then never wait for a solve (the reset's budget: well under 10 ms, docs/performance.md).
     let spec = wind_argument(wind)?;
     let wind = py.detach(|| ctx.task_wind(&task, spec.as_ref()))?;
     let (lo, hi) = task.conditions.slope_deg.range();
