@@ -17,11 +17,12 @@ from . import _gym_plugin
 _gym_plugin.install()
 
 __all__ = ["control", "errors", "physics", "vector"]
-__version__ = "0.1.0"
 
 
 def __getattr__(name: str):
     # The submodules load on first use: the start-up hook imports this package in every process.
+    if name == "__version__":  # the crates' version (Cargo.toml), the one the wheel carries
+        return _importlib.import_module(f"{__name__}._core").__version__
     if name in __all__:
         return _importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

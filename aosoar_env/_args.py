@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import fnmatch
 import math
 import numbers
 import os
@@ -39,10 +40,16 @@ def seed_value(seed, name: str = "seed", count: int = 1) -> int:
 
 
 # The TOML files a configuration folder may hold (a copy of ``configs/``); ``tasks/`` is a folder.
-CONFIG_FILES = (
-    "aircraft.toml", "tunnel.toml", "wind.toml", "simulation.toml", "controller.toml",
-    "observation.toml", "aosearch.toml", "train_ppo.toml", "train_sac.toml",
-)  # fmt: skip
+# The crates' own files come from the core; the baselines read ``aosearch.toml`` and training
+# settings ``train_*.toml`` (``aosoar_baselines``, which this package never imports).
+BASELINE_FILES = ("aosearch.toml", "train_*.toml")
+
+
+def config_files() -> tuple[str, ...]:
+    """The names (and ``fnmatch`` patterns) of the TOML files a configuration folder may hold."""
+    from . import _core
+
+    return (*_core.CONFIG_FILES, *BASELINE_FILES)
 
 
 def config_folder(config) -> str | None:
@@ -53,20 +60,26 @@ def config_folder(config) -> str | None:
         return None
     path = os.fspath(config)
     if os.path.isdir(path):
+        files = config_files()
+
+        def known(f):
+            return any(fnmatch.fnmatchcase(f, pattern) for pattern in files)
 
         def unread(f):
             sub = os.path.join(path, f)
             if os.path.isdir(sub):
                 # A configuration folder of its own inside (configs/chain) is meant.
-                nested = any(os.path.isfile(os.path.join(sub, c)) for c in CONFIG_FILES)
+                nested = any(
+                    os.path.isfile(os.path.join(sub, c)) for c in os.listdir(sub) if known(c)
+                )
                 return f != "tasks" and not f.startswith(".") and not nested
-            return f.endswith(".toml") and f not in CONFIG_FILES
+            return f.endswith(".toml") and not known(f)
 
         unknown = sorted(f for f in os.listdir(path) if unread(f))
         if unknown:
             warnings.warn(
                 f"config {path}: {', '.join(unknown)} not read (a configuration folder's files are"
-                f" {', '.join(CONFIG_FILES)} and tasks/*.toml)",
+                f" {', '.join(files)} and tasks/*.toml)",
                 stacklevel=3,
             )
     return path

@@ -7,6 +7,7 @@ import numpy.typing as npt
 
 __all__ = [
     "AOSoarError",
+    "CONFIG_FILES",
     "ConfigError",
     "EnvCore",
     "FieldError",
@@ -33,6 +34,8 @@ __all__ = [
     "wls_alloc",
 ]
 __version__: str
+# The files of a configuration folder the crates read.
+CONFIG_FILES: list[str]
 # The numbers of an env's `info`, in order: (name, entries).
 INFO_FIELDS: list[tuple[str, int]]
 # The entries of an observation, in order: (name, unit).
@@ -181,7 +184,7 @@ class EnvCore:
     @property
     def observation_bounds(self) -> tuple[list[float], list[float]]: ...
     def step(
-        self, a: float, b: float, absolute: bool = False
+        self, a: float, b: float, action_mode: str = "delta"
     ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, object]]: ...
     def trace(self) -> dict[str, _F]: ...
     trace_every: int
@@ -210,7 +213,7 @@ class VecEnvCore:
         cls,
         task: str,
         num_envs: int,
-        absolute: bool = False,
+        action_mode: str = "delta",
         turbulence: bool = True,
         decision_period_s: float | None = None,
         horizon_s: float | None = None,

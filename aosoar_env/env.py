@@ -316,6 +316,22 @@ class AOSoarEnv(gym.Env):
         return obs, info
 
     def step(self, action):
+        """Fly one decision (``decision_period_s`` of the 500 Hz closed loop) for ``action``.
+
+        Args:
+            action: Two numbers: in ``"delta"`` mode the setpoint's move along x and z in units
+                of the task's largest step (clipped to [-1, 1]); in ``"absolute"`` mode the
+                setpoint relative to the ramp's top edge, m (clipped to the search region).
+
+        Returns:
+            ``(observation, reward, terminated, truncated, info)``: the reward is minus the
+            AOSearch cost of the decision (paper, eq. 6), ``terminated`` a crash or a flight out
+            of the jet, ``truncated`` the horizon; ``info`` as in ``docs/env.md``.
+
+        Raises:
+            AOSoarError: The action has not two finite numbers.
+            StateError: Before :meth:`reset`, or after the episode ended.
+        """
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (2,):
             raise AOSoarError(f"action: expected shape (2,), got {np.shape(action)}")
@@ -328,7 +344,7 @@ class AOSoarEnv(gym.Env):
                 "step() after the episode ended (terminated or truncated): call reset() first"
             )
         a = np.clip(a, self.action_space.low, self.action_space.high)
-        out = self._core.step(float(a[0]), float(a[1]), self.action_mode == "absolute")
+        out = self._core.step(float(a[0]), float(a[1]), self.action_mode)
         self._ended = bool(out[2] or out[3])
         if self._track is not None:
             if self._core.trace_every > 0:

@@ -77,7 +77,7 @@ class NativeBatch:
         horizon_s = None if horizon_s is None else float(horizon_s)
         wind = wind_argument(wind)
         self.core = _core.VecEnvCore(
-            os.fspath(task), num_envs, action_mode == "absolute", bool(turbulence),
+            os.fspath(task), num_envs, action_mode, bool(turbulence),
             decision_period_s, horizon_s, threads, config, autoreset=autoreset, wind=wind,
         )  # fmt: skip
         single = _core.EnvCore(

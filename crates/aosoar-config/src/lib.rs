@@ -153,6 +153,20 @@ pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
     from_toml_str(&text, &path.display().to_string())
 }
 
+/// The files of a configuration folder (a copy of `configs/`) the Rust crates read; a file
+/// missing from a folder falls back to the built-in one. `tasks/` is a folder of its own.
+pub const CONFIG_FILES: [&str; 6] = [
+    "aircraft.toml",
+    "tunnel.toml",
+    "wind.toml",
+    "simulation.toml",
+    "controller.toml",
+    "observation.toml",
+];
+
+/// The built-in `configs/tunnel.toml` (compiled in: the one copy of the defaults).
+pub const BUILTIN_TUNNEL_TOML: &str = include_str!("../../../configs/tunnel.toml");
+
 /// The repository's `configs/` folder: `$AOSOAR_CONFIG_DIR` if set, else the one in this checkout.
 pub fn config_dir() -> std::path::PathBuf {
     match std::env::var_os("AOSOAR_CONFIG_DIR") {

@@ -20,9 +20,27 @@ pub struct CostGains {
 
 impl Default for CostGains {
     fn default() -> Self {
-        crate::Task::load("default")
-            .expect("the built-in default task is valid")
-            .cost_gains()
+        /// The `[cost]` table of the default task, of which only the gains are read here.
+        #[derive(Deserialize)]
+        struct Cost {
+            k1_per_pct: f64,
+            k2_s_per_m: f64,
+            k3_s_per_m: f64,
+            k4_s_per_rad: f64,
+        }
+        #[derive(Deserialize)]
+        struct DefaultTask {
+            cost: Cost,
+        }
+        let task: DefaultTask = toml::from_str(include_str!("../../../configs/tasks/default.toml"))
+            .expect("the built-in default task is valid");
+        let c = task.cost;
+        CostGains {
+            k1_per_pct: c.k1_per_pct,
+            k2_s_per_m: c.k2_s_per_m,
+            k3_s_per_m: c.k3_s_per_m,
+            k4_s_per_rad: c.k4_s_per_rad,
+        }
     }
 }
 

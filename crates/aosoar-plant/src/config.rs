@@ -10,8 +10,8 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 const DEFAULT_AIRCRAFT: &str = include_str!("../../../configs/aircraft.toml");
-const DEFAULT_TUNNEL: &str = include_str!("../../../configs/tunnel.toml");
-const DEFAULT_WIND: &str = include_str!("../../../configs/wind.toml");
+const DEFAULT_TUNNEL: &str = aosoar_config::BUILTIN_TUNNEL_TOML;
+const DEFAULT_WIND: &str = aosoar_wind::BUILTIN_WIND_TOML;
 const DEFAULT_SIMULATION: &str = include_str!("../../../configs/simulation.toml");
 
 /// The text of a built-in configuration file (`aircraft.toml`, `tunnel.toml`, `wind.toml`,

@@ -127,6 +127,19 @@ impl ToPyError for aosoar_wind::gridded::WindError {
     }
 }
 
+impl ToPyError for aosoar_env::EnvError {
+    fn to_py_error(self) -> PyErr {
+        use aosoar_env::EnvError;
+        match self {
+            EnvError::Config(e) => e.to_py_error(),
+            EnvError::Field(e) => e.to_py_error(),
+            EnvError::Flight(e) => e.to_py_error(),
+            EnvError::State(m) => state_error(m),
+            EnvError::Other(m) => AOSoarError::new_err(m),
+        }
+    }
+}
+
 /// The env's call order: a call its state does not allow (`StateError`).
 pub fn state_error(message: impl Into<String>) -> PyErr {
     StateError::new_err(message.into())

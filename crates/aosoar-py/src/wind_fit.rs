@@ -1,6 +1,6 @@
 //! `WindComparison`: the wind model against a gridded field, for `aosoar fit-wind`.
 
-use crate::context;
+use crate::convert::context;
 use crate::errors::value_error;
 use aosoar_wind::{CompareBox, Comparison, FitParameter, Grid, Placement, WindParams};
 use numpy::{PyArray1, ToPyArray};

@@ -62,6 +62,13 @@ pub struct Grid {
     pub velocity: Vec<[f64; 2]>,
 }
 
+/// The jet speed a CFD field was computed at, from its file's name: `..._8.5.csv` -> 8.5 (the
+/// naming of the shared CFD files).
+pub fn jet_speed_from_name(path: &Path) -> Option<f64> {
+    let stem = path.file_stem()?.to_str()?;
+    stem.rsplit('_').next()?.parse::<f64>().ok()
+}
+
 impl Grid {
     pub fn from_csv(path: &Path) -> Result<Self, WindError> {
         let name = path.display().to_string();
@@ -586,7 +593,7 @@ impl WindField for GriddedWind {
 /// speed first, so between two speeds the field's shape moves from one to the other: the
 /// Reynolds-number dependence the fields hold). Outside the set's slopes or speeds the nearest
 /// end's field stands, scaled by U / U_field; tasks and episode options are checked against the
-/// set's slopes before they fly (`aosoar-flight`).
+/// set's slopes before they fly (`aosoar-env`).
 pub struct FieldSet {
     fields: Vec<GriddedWind>,
     axis: Axis,

@@ -393,13 +393,27 @@ impl WindSampler {
     }
 }
 
-/// The repository's `configs/tunnel.toml` geometry and `configs/wind.toml` parameters.
+/// The built-in `configs/wind.toml` (compiled in: the one copy of the defaults).
+pub const BUILTIN_WIND_TOML: &str = include_str!("../../../configs/wind.toml");
+
+/// The built-in `configs/tunnel.toml` geometry and `configs/wind.toml` parameters, or, where
+/// `$AOSOAR_CONFIG_DIR` is set (the ablation and sensitivity runs of the validation tests,
+/// docs/wind.md), that folder's.
 pub fn repository_config() -> Result<(TunnelGeometry, WindParams), ConfigError> {
     #[derive(serde::Deserialize)]
     struct TunnelFile {
         geometry: TunnelGeometry,
     }
-    let dir = aosoar_config::config_dir();
+    let Some(dir) = std::env::var_os("AOSOAR_CONFIG_DIR").map(std::path::PathBuf::from) else {
+        let t: TunnelFile =
+            aosoar_config::from_toml_str(aosoar_config::BUILTIN_TUNNEL_TOML, "tunnel.toml")?;
+        t.geometry
+            .validate()
+            .map_err(|e| e.in_file("tunnel.toml"))?;
+        let p: WindParams = aosoar_config::from_toml_str(BUILTIN_WIND_TOML, "wind.toml")?;
+        p.validate().map_err(|e| e.in_file("wind.toml"))?;
+        return Ok((t.geometry, p));
+    };
     let path = dir.join("tunnel.toml");
     let t: TunnelFile = aosoar_config::load_toml(&path)?;
     t.geometry.validate().map_err(|e| e.in_file(&path))?;

@@ -4,9 +4,9 @@
 //! stable-baselines3, in "same step" mode: reset at once, the final observation kept apart.
 
 use crate::episode::{Episode, EpisodeOptions, INFO_LEN, OBSERVATION_LEN};
-use crate::flight::FlightError;
 use crate::task::Task;
 use aosoar_autopilot::ControllerConfig;
+use aosoar_flight::flight::FlightError;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::plant::FlightEnd;
 use aosoar_wind::WindSource;

@@ -2,11 +2,11 @@
 //! scheduled or drawn per episode), where it starts, where setpoints may go, its horizon and
 //! decision period, and the AOSearch cost's gains. Selected by name or by a path to a TOML file.
 
-use crate::cost::CostGains;
 use crate::observation::ObservationParams;
-use crate::schedule::Schedule;
 use aosoar_config::TunnelGeometry;
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
+use aosoar_flight::cost::CostGains;
+use aosoar_flight::schedule::Schedule;
 use aosoar_wind::WindSpec;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -2,12 +2,12 @@
 //! the aircraft to the decided setpoint at 500 Hz. This is the step the Gymnasium environment (and
 //! AOSearch) drives: one call per decision, the whole 500 Hz loop in Rust.
 
-use crate::cost::CostTerms;
-use crate::flight::{Flight, FlightError, Setup};
 use crate::observation;
 pub use crate::observation::OBSERVATION_LEN;
 use crate::task::{Condition, Start, Task};
 use aosoar_autopilot::ControllerConfig;
+use aosoar_flight::cost::CostTerms;
+use aosoar_flight::flight::{Flight, FlightError, Setup};
 use aosoar_plant::FlightEnd;
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::equilibria::standby_position;
@@ -49,6 +49,21 @@ pub enum ActionMode {
     Absolute,
 }
 
+impl std::str::FromStr for ActionMode {
+    type Err = String;
+
+    /// `"delta"` or `"absolute"`, the names the envs' `action_mode` takes.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "delta" => Ok(ActionMode::Delta),
+            "absolute" => Ok(ActionMode::Absolute),
+            other => Err(format!(
+                "action_mode: {other:?} is not 'delta' or 'absolute'"
+            )),
+        }
+    }
+}
+
 /// What one decision gave.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Decision {
@@ -77,7 +92,7 @@ pub struct Episode {
 /// Everything of an [`Episode`] that changes as it is flown.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeState {
-    flight: crate::flight::FlightState,
+    flight: aosoar_flight::flight::FlightState,
     last: Decision,
 }
 

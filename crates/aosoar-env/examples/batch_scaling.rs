@@ -8,9 +8,9 @@
 //! medians of the ratios printed: on a shared machine one measurement moves by +-30 %.
 
 use aosoar_autopilot::ControllerConfig;
-use aosoar_flight::batch::{ActionMode, Batch, StepBuffers};
-use aosoar_flight::episode::Episode;
-use aosoar_flight::task::Task;
+use aosoar_env::batch::{ActionMode, Batch, StepBuffers};
+use aosoar_env::episode::Episode;
+use aosoar_env::task::Task;
 use aosoar_plant::config::PlantConfig;
 use std::sync::Arc;
 use std::time::Instant;

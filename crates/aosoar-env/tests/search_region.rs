@@ -6,7 +6,7 @@
 //!
 //! `cargo test --release -p aosoar-flight --test search_region -- --nocapture`
 
-use aosoar_flight::task::{Condition, Task};
+use aosoar_env::task::{Condition, Task};
 use aosoar_plant::config::PlantConfig;
 use aosoar_plant::equilibria::{SearchWindow, soaring_equilibria};
 use aosoar_plant::trim::GlidePolar;

@@ -1,0 +1,299 @@
+//! Python values to the crates' types and back: the `wind` argument, a reset's options, flight
+//! samples as numpy columns, and the checks of array arguments' shapes.
+
+use crate::errors::{self, value_error};
+use aosoar_env::WindChoice;
+use aosoar_wind::spec::FieldData;
+use aosoar_wind::{FieldSpec, Grid, PlacementSpec, WindSpec};
+use numpy::ndarray::ArrayD;
+use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The context of a `config` argument (None: the built-in configuration).
+pub fn context(config: Option<PathBuf>) -> PyResult<Arc<aosoar_env::Context>> {
+    aosoar_env::Context::get(config).map_err(value_error)
+}
+
+/// A `wind` argument: None (the task's), `"model"`, a path to a TOML file with a `wind` (its
+/// folder comes first for relative paths), or a dict `{"fields": [...], "placement": ...}` whose
+/// fields have a `"path"` or the arrays `"x"`, `"z"`, `"u"`, `"w"`, and `"slope_deg"`,
+/// `"jet_speed_mps"`.
+pub fn wind_argument(wind: Option<&Bound<'_, PyAny>>) -> PyResult<Option<WindChoice>> {
+    use pyo3::types::PyList;
+    let Some(w) = wind.filter(|w| !w.is_none()) else {
+        return Ok(None);
+    };
+    let bad = |key: &str, message: String| {
+        errors::config_error_as::<errors::ConfigError>(&aosoar_config::ConfigError::new(
+            key, message,
+        ))
+    };
+    if let Ok(path) = w.extract::<PathBuf>() {
+        return aosoar_env::context::wind_from_path(&path)
+            .map(Some)
+            .map_err(value_error);
+    }
+    let d = w.cast::<PyDict>().map_err(|_| {
+        bad(
+            "wind",
+            "must be None, \"model\", a path to a TOML file with a `wind`, or a dict with \"fields\"".into(),
+        )
+    })?;
+    for k in d.keys() {
+        let k: String = k.extract()?;
+        if !["fields", "placement"].contains(&k.as_str()) {
+            return Err(bad(
+                &format!("wind.{k}"),
+                "unknown key; the keys are \"fields\" and \"placement\"".into(),
+            ));
+        }
+    }
+    let placement = match d.get_item("placement")? {
+        None => PlacementSpec::TopEdge,
+        Some(p) if p.extract::<String>().is_ok_and(|s| s == "top_edge") => PlacementSpec::TopEdge,
+        Some(p) => {
+            let get = |k: &str| -> PyResult<f64> {
+                p.get_item(k).and_then(|v| v.extract::<f64>()).map_err(|_| {
+                    bad(
+                        "wind.placement",
+                        "must be \"top_edge\" or {\"x_origin_m\": ..., \"z_origin_m\": ...}".into(),
+                    )
+                })
+            };
+            PlacementSpec::Origin {
+                x_origin_m: get("x_origin_m")?,
+                z_origin_m: get("z_origin_m")?,
+            }
+        }
+    };
+    let fields = d
+        .get_item("fields")?
+        .ok_or_else(|| bad("wind.fields", "missing".into()))?;
+    let fields = fields
+        .cast::<PyList>()
+        .map_err(|_| bad("wind.fields", "must be a list of dicts".into()))?;
+    let mut out = vec![];
+    for (i, f) in fields.iter().enumerate() {
+        let key = format!("wind.fields[{i}]");
+        let f = f
+            .cast::<PyDict>()
+            .map_err(|_| bad(&key, "must be a dict".into()))?;
+        let number = |k: &str| -> PyResult<f64> {
+            f.get_item(k)?
+                .ok_or_else(|| bad(&format!("{key}.{k}"), "missing".into()))?
+                .extract::<f64>()
+                .map_err(|_| bad(&format!("{key}.{k}"), "must be a number".into()))
+        };
+        let array = |k: &str| -> PyResult<Vec<f64>> {
+            let a = f.get_item(k)?.ok_or_else(|| {
+                bad(
+                    &format!("{key}.{k}"),
+                    "missing (give \"path\" or the arrays x, z, u, w)".into(),
+                )
+            })?;
+            let a: PyReadonlyArrayDyn<'_, f64> = a
+                .extract()
+                .map_err(|_| bad(&format!("{key}.{k}"), "must be a float64 array".into()))?;
+            Ok(a.as_array().iter().copied().collect())
+        };
+        let allowed = [
+            "path",
+            "x",
+            "z",
+            "u",
+            "w",
+            "slope_deg",
+            "jet_speed_mps",
+            "name",
+        ];
+        for k in f.keys() {
+            let k: String = k.extract()?;
+            if !allowed.contains(&k.as_str()) {
+                return Err(bad(
+                    &format!("{key}.{k}"),
+                    format!("unknown key; the keys are {}", allowed.join(", ")),
+                ));
+            }
+        }
+        let data = match f.get_item("path")? {
+            Some(p) => FieldData::Path(
+                p.extract::<PathBuf>()
+                    .map_err(|_| bad(&format!("{key}.path"), "must be a path".into()))?,
+            ),
+            None => {
+                let name = match f.get_item("name")? {
+                    Some(n) => n.extract::<String>()?,
+                    None => format!("wind.fields[{i}] (arrays)"),
+                };
+                FieldData::Grid(Arc::new(
+                    Grid::from_arrays(
+                        &name,
+                        &array("x")?,
+                        &array("z")?,
+                        &array("u")?,
+                        &array("w")?,
+                    )
+                    .map_err(value_error)?,
+                ))
+            }
+        };
+        out.push(FieldSpec {
+            data,
+            slope_deg: number("slope_deg")?,
+            jet_speed_mps: number("jet_speed_mps")?,
+        });
+    }
+    Ok(Some((
+        WindSpec::Fields {
+            fields: out,
+            placement,
+        },
+        vec![],
+    )))
+}
+
+pub fn check_conditions(wind_speed: f64, slope_deg: f64) -> PyResult<()> {
+    aosoar_plant::plant::check_conditions(wind_speed, slope_deg).map_err(value_error)
+}
+
+/// Broadcast-free element-wise map over same-shaped arrays (Python broadcasts before calling).
+pub fn same_shape(
+    a: &PyReadonlyArrayDyn<'_, f64>,
+    b: &PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<()> {
+    if a.shape() != b.shape() {
+        return Err(value_error(format!(
+            "arrays must have the same shape, got {:?} and {:?}",
+            a.shape(),
+            b.shape()
+        )));
+    }
+    Ok(())
+}
+
+/// Evaluate `f` at every point (x, y, z) of same-shaped arrays, giving `N` arrays of that shape
+/// (in standard layout, whatever the inputs' strides).
+pub fn map_points<const N: usize>(
+    x: &ArrayD<f64>,
+    y: &ArrayD<f64>,
+    z: &ArrayD<f64>,
+    f: impl Fn([f64; 3]) -> [f64; N],
+) -> [ArrayD<f64>; N] {
+    let mut values: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(x.len()));
+    for ((xi, yi), zi) in x.iter().zip(y.iter()).zip(z.iter()) {
+        let p = [*xi, *yi, *zi];
+        // A point that is not a point has no value: NaN, not the field's value outside the jet.
+        let out = if p.iter().all(|c| c.is_finite()) {
+            f(p)
+        } else {
+            [f64::NAN; N]
+        };
+        for (column, v) in values.iter_mut().zip(out) {
+            column.push(v);
+        }
+    }
+    values.map(|v| ArrayD::from_shape_vec(x.raw_dim(), v).expect("one value per point"))
+}
+
+/// Flight samples as a dict of numpy columns (tunnel frame, m, m/s, deg, rad/s, %).
+pub fn samples_dict<'py>(
+    py: Python<'py>,
+    samples: &[aosoar_flight::Sample],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let col =
+        |f: &dyn Fn(&aosoar_flight::Sample) -> f64| PyArray1::from_iter(py, samples.iter().map(f));
+    d.set_item("time", col(&|s| s.time_s))?;
+    for (i, name) in ["x", "y", "z"].iter().enumerate() {
+        d.set_item(*name, col(&|s| s.position_m[i]))?;
+        d.set_item(format!("v{name}"), col(&|s| s.velocity_mps[i]))?;
+        d.set_item(format!("setpoint_{name}"), col(&|s| s.setpoint_m[i]))?;
+    }
+    for (i, name) in ["roll_deg", "pitch_deg", "yaw_deg"].iter().enumerate() {
+        d.set_item(*name, col(&|s| s.euler_rad[i].to_degrees()))?;
+    }
+    for (i, name) in ["p", "q", "r"].iter().enumerate() {
+        d.set_item(*name, col(&|s| s.omega_rad_s[i]))?;
+    }
+    for (i, name) in [
+        "elevator_deg",
+        "aileron_left_deg",
+        "aileron_right_deg",
+        "rudder_deg",
+    ]
+    .iter()
+    .enumerate()
+    {
+        d.set_item(*name, col(&|s| s.surfaces_rad[i].to_degrees()))?;
+    }
+    d.set_item("throttle_pct", col(&|s| s.throttle_pct))?;
+    d.set_item("motor_throttle_pct", col(&|s| s.motor_throttle_pct))?;
+    d.set_item("rotor_rpm", col(&|s| s.rotor_rpm))?;
+    d.set_item("airspeed", col(&|s| s.airspeed_mps))?;
+    d.set_item("jet_speed", col(&|s| s.jet_speed_mps))?;
+    d.set_item("slope_deg", col(&|s| s.slope_deg))?;
+    Ok(d)
+}
+
+/// A condition from Python: a number (constant) or a sequence of (time s, value) knots.
+pub fn condition(v: &Bound<'_, PyAny>, key: &str) -> PyResult<aosoar_env::task::Condition> {
+    use aosoar_env::task::Condition;
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Condition::Constant(x));
+    }
+    v.extract::<Vec<[f64; 2]>>()
+        .map(Condition::Knots)
+        .map_err(|_| {
+            errors::config_error_as::<errors::ConfigError>(&aosoar_config::ConfigError::new(
+                format!("options.{key}"),
+                "must be a number or a list of (time_s, value) knots",
+            ))
+        })
+}
+
+/// A reset's options (already checked for their names by the Python side) as the episode's.
+#[allow(clippy::too_many_arguments)]
+pub fn episode_options(
+    jet_speed_mps: Option<&Bound<'_, PyAny>>,
+    slope_deg: Option<&Bound<'_, PyAny>>,
+    start_position_m: Option<[f64; 3]>,
+    standby: Option<(f64, f64)>,
+    turbulence_seed: Option<u64>,
+) -> PyResult<aosoar_env::EpisodeOptions> {
+    use aosoar_env::task::Start;
+    let start = match (start_position_m, standby) {
+        (Some(position_m), None) => Some(Start::Position { position_m }),
+        (None, Some((standby_throttle_pct, standby_ahead_of_edge_m))) => Some(Start::Standby {
+            standby_throttle_pct,
+            standby_ahead_of_edge_m,
+        }),
+        (None, None) => None,
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "options: a start position and a standby start exclude each other",
+            ));
+        }
+    };
+    Ok(aosoar_env::EpisodeOptions {
+        jet_speed_mps: jet_speed_mps
+            .map(|v| condition(v, "jet_speed_mps"))
+            .transpose()?,
+        slope_deg: slope_deg.map(|v| condition(v, "slope_deg")).transpose()?,
+        start,
+        turbulence_seed,
+    })
+}
+
+/// The first of `(argument, values given, values expected)` whose sizes differ, as a
+/// `ValueError` naming it.
+pub fn check_sizes(sizes: &[(&str, usize, usize)]) -> PyResult<()> {
+    match sizes.iter().find(|(_, got, want)| got != want) {
+        Some((name, got, want)) => Err(value_error(format!(
+            "{name}: expected {want} values, got {got}"
+        ))),
+        None => Ok(()),
+    }
+}
