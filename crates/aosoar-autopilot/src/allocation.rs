@@ -451,6 +451,17 @@ struct Work<const NU: usize, const NR: usize> {
     order: [usize; NR],
 }
 
+/// The free subproblem of one iteration, as the multiplier check reads it.
+struct Subproblem<'a, const NU: usize, const NR: usize> {
+    free: &'a [usize],
+    fixed: &'a [usize],
+    /// The input that must not be released at this check (anti-cycling), or `usize::MAX`.
+    keep: usize,
+    /// The scale of the right-hand side's rounding error ([`Scaled::free_rhs`]).
+    rhs_terms2: f64,
+    work: &'a Work<NU, NR>,
+}
+
 /// The stacked problem `A`, `b` and the norms the tolerances need.
 struct Scaled<const NV: usize, const NU: usize, const NR: usize> {
     n_v: usize,
@@ -600,13 +611,134 @@ impl<const NV: usize, const NU: usize, const NR: usize> Scaled<NV, NU, NR> {
         }
     }
 
+    /// The active-set iteration (Haerkegard): from the start point, solve the free subproblem,
+    /// step to the nearest bound it crosses (that input joins the working set) or, with no bound
+    /// crossed, release the working-set input of the most negative multiplier; optimal when none
+    /// is negative.
     #[inline(always)]
     fn solve(&self, p: &WlsProblem<'_>, max_iter: usize) -> Result<WlsSolution, WlsError> {
         let (n_v, n_u) = (self.n_v, self.n_u);
+        let (mut u, mut ws) = self.start(p.u_init);
+        let mut dt = [0.0; NV];
+        let mut db = [0.0; NU];
+        let mut rhs = [0.0; NV];
+        let mut work = Work {
+            x: [0.0; NU],
+            c: [0.0; NR],
+            q: [[0.0; NR]; NU],
+            taus: [0.0; NU],
+            order: [0; NR],
+        };
+        // Anti-cycling: the input released at the last multiplier check, and one that must not
+        // be released at the next (it was released and at once blocked again with a zero step:
+        // its multiplier's sign was rounding noise).
+        let mut last_released = usize::MAX;
+        let mut keep = usize::MAX;
+        let mut free_buf = [0usize; NU];
+        let mut fixed_buf = [0usize; NU];
+        let mut iterations = 0;
+        let mut converged = false;
+
+        while iterations < max_iter {
+            iterations += 1;
+            // Free subproblem in the free inputs themselves (not in a step from the current
+            // point, which would add the rounding error of the current point's magnitude):
+            // min ||A_F u_F - (b - A_B u_B)||, with rows of the fixed inputs' `Wu` dropped.
+            // Both index lists ascending, as the loops over all inputs they replace.
+            let (mut n_f, mut n_b) = (0, 0);
+            for i in 0..n_u {
+                if ws[i] == 0 {
+                    free_buf[n_f] = i;
+                    n_f += 1;
+                } else {
+                    fixed_buf[n_b] = i;
+                    n_b += 1;
+                }
+            }
+            let (free, fixed) = (&free_buf[..n_f], &fixed_buf[..n_b]);
+            let rhs_terms2 = self.free_rhs(fixed, &u, &mut rhs);
+            self.solve_free(free, &rhs, &self.wu_up, &mut work)?;
+            let target = &work.x;
+
+            if let Some((alpha, blocking, side)) = self.nearest_crossing(free, &u, target) {
+                let alpha = alpha.clamp(0.0, 1.0);
+                for &i in free {
+                    u[i] = (u[i] + alpha * (target[i] - u[i])).clamp(self.lo[i], self.hi[i]);
+                }
+                u[blocking] = if side < 0 {
+                    self.lo[blocking]
+                } else {
+                    self.hi[blocking]
+                };
+                ws[blocking] = side;
+                if alpha == 0.0 && blocking == last_released {
+                    keep = blocking;
+                }
+                last_released = usize::MAX;
+                continue;
+            }
+
+            // Full move: inside the box by the test above.
+            for &i in free {
+                u[i] = target[i];
+            }
+            // Optimal unless an input of the working set that may be released has a negative
+            // multiplier; with none (e.g. an empty working set) nothing below is needed.
+            if fixed.iter().all(|&i| self.lo[i] == self.hi[i] || i == keep) {
+                converged = true;
+                break;
+            }
+            // Residual of the subproblem's exact solution from the factorisation; the fixed
+            // inputs' `Wu` rows from the data.
+            self.free_residual(free, &rhs, &work, &mut dt, &mut db);
+            for &i in fixed {
+                db[i] = self.wu_up[i] - self.wu[i] * u[i];
+            }
+            let release = self.to_release(
+                Subproblem {
+                    free,
+                    fixed,
+                    keep,
+                    rhs_terms2,
+                    work: &work,
+                },
+                &u,
+                &ws,
+                &dt,
+                &db,
+            );
+            keep = usize::MAX;
+            let Some(release) = release else {
+                converged = true;
+                break;
+            };
+            ws[release] = 0;
+            last_released = release;
+        }
+
+        self.residual(&u, &mut dt, &mut db);
+        let cost = sumsq(&dt[..n_v]) + sumsq(&db[..n_u]);
+        let saturation = self.saturation(&u, &mut ws, &dt, &db);
+        let mut u_out = [0.0; MAX_INPUTS];
+        u_out[..n_u].copy_from_slice(&u[..n_u]);
+        Ok(WlsSolution {
+            u: u_out,
+            saturation,
+            n_u,
+            iterations,
+            converged,
+            cost,
+        })
+    }
+
+    /// The start point and its working set (0 free, -1 at the lower bound, +1 at the upper
+    /// bound): `u_init` clamped into the box, else the box's midpoint.
+    #[inline(always)]
+    fn start(&self, u_init: Option<&[f64]>) -> ([f64; NU], [i8; NU]) {
+        let n_u = self.n_u;
         let mut u = [0.0; NU];
-        // Working set: 0 free, -1 at the lower bound, +1 at the upper bound.
         let mut ws = [0i8; NU];
-        match p.u_init {
+        match u_init {
             Some(u0) => {
                 for i in 0..n_u {
                     let x = u0[i].clamp(self.lo[i], self.hi[i]);
@@ -635,191 +767,145 @@ impl<const NV: usize, const NU: usize, const NR: usize> Scaled<NV, NU, NR> {
                 ws[i] = -1;
             }
         }
+        (u, ws)
+    }
 
-        let mut dt = [0.0; NV];
-        let mut db = [0.0; NU];
-        let mut rhs = [0.0; NV];
-        let mut work = Work {
-            x: [0.0; NU],
-            c: [0.0; NR],
-            q: [[0.0; NR]; NU],
-            taus: [0.0; NU],
-            order: [0; NR],
-        };
-        // Anti-cycling: the input released at the last multiplier check, and one that must not
-        // be released at the next (it was released and at once blocked again with a zero step:
-        // its multiplier's sign was rounding noise).
-        let mut last_released = usize::MAX;
-        let mut keep = usize::MAX;
-        let mut free_buf = [0usize; NU];
-        let mut fixed_buf = [0usize; NU];
-        let mut iterations = 0;
-        let mut converged = false;
+    /// The free subproblem's top right-hand side `b - A_B u_B` into `rhs`; returns the sum of
+    /// squares of the magnitudes of the terms that make it up, the scale of its rounding error
+    /// (the result may cancel to far less).
+    #[inline(always)]
+    fn free_rhs(&self, fixed: &[usize], u: &[f64; NU], rhs: &mut [f64; NV]) -> f64 {
+        let mut rhs_terms2 = 0.0;
+        for j in 0..self.n_v {
+            let row = &self.a[j];
+            let mut acc = self.b[j];
+            let mut mag = self.b[j].abs();
+            for &i in fixed {
+                acc -= row[i] * u[i];
+                mag += (row[i] * u[i]).abs();
+            }
+            rhs[j] = acc;
+            rhs_terms2 += mag * mag;
+        }
+        rhs_terms2
+    }
+
+    /// The nearest bound the move from `u` to `target` would cross: (fraction of the move,
+    /// input, side), the smallest fraction, the first input on ties; None if `target` is inside
+    /// the box.
+    #[inline(always)]
+    fn nearest_crossing(
+        &self,
+        free: &[usize],
+        u: &[f64; NU],
+        target: &[f64; NU],
+    ) -> Option<(f64, usize, i8)> {
+        let mut alpha = f64::INFINITY;
+        let mut blocking = None;
+        for &i in free {
+            let (bound, side) = if target[i] < self.lo[i] {
+                (self.lo[i], -1)
+            } else if target[i] > self.hi[i] {
+                (self.hi[i], 1)
+            } else {
+                continue;
+            };
+            let t = (bound - u[i]) / (target[i] - u[i]);
+            if t < alpha {
+                alpha = t;
+                blocking = Some((i, side));
+            }
+        }
+        blocking.map(|(i, side)| (alpha, i, side))
+    }
+
+    /// The input of the working set to release: of those whose multiplier is negative beyond
+    /// its rounding noise, the one of the largest first-order cost decrease; None at the optimum.
+    ///
+    /// Multipliers lambda_i = s_i A_i^T r of the working set. Rounding noise on lambda_i (first
+    /// order, from the row-wise backward error of the factorisation and the direct evaluation of
+    /// the fixed inputs' own rows):
+    ///   c eps (||A_i|| ||r|| + ||P A_i|| (||d|| + ||A_F|| ||u_F||) + wu_i |Wu u_p - Wu u|_i)
+    /// where ||d|| and the last term take the magnitudes of the terms summed, not of the
+    /// (possibly cancelled) sums, with c = 4 (n_v + n_u); below minus that it counts as negative.
+    /// Of the negative ones, the one with the largest first-order cost decrease
+    /// lambda_i^2 / ||P A_i||^2 is released.
+    ///
+    /// The tolerance is a sum of products of non-negative numbers (or NaN, which never passes
+    /// `lambda < -tol`), so `lambda < -tol` implies `lambda < 0`: only a negative lambda_i needs
+    /// it, and its norms are computed then (those common to all inputs once). A converged point
+    /// with saturated inputs, the usual case, needs none.
+    #[inline(always)]
+    fn to_release(
+        &self,
+        sub: Subproblem<'_, NU, NR>,
+        u: &[f64; NU],
+        ws: &[i8; NU],
+        dt: &[f64; NV],
+        db: &[f64; NU],
+    ) -> Option<usize> {
+        let (n_v, n_u) = (self.n_v, self.n_u);
         let rows = (n_v + n_u) as f64;
-
-        while iterations < max_iter {
-            iterations += 1;
-            // Free subproblem in the free inputs themselves (not in a step from the current
-            // point, which would add the rounding error of the current point's magnitude):
-            // min ||A_F u_F - (b - A_B u_B)||, with rows of the fixed inputs' `Wu` dropped.
-            // Both index lists ascending, as the loops over all inputs they replace.
-            let (mut n_f, mut n_b) = (0, 0);
-            for i in 0..n_u {
-                if ws[i] == 0 {
-                    free_buf[n_f] = i;
-                    n_f += 1;
-                } else {
-                    fixed_buf[n_b] = i;
-                    n_b += 1;
-                }
-            }
-            let (free, fixed) = (&free_buf[..n_f], &fixed_buf[..n_b]);
-            // Also the size of the terms that make up the right-hand side, the scale of its
-            // rounding error (the result may cancel to far less).
-            let mut rhs_terms2 = 0.0;
-            for j in 0..n_v {
-                let row = &self.a[j];
-                let mut acc = self.b[j];
-                let mut mag = self.b[j].abs();
-                for &i in fixed {
-                    acc -= row[i] * u[i];
-                    mag += (row[i] * u[i]).abs();
-                }
-                rhs[j] = acc;
-                rhs_terms2 += mag * mag;
-            }
-            self.solve_free(free, &rhs, &self.wu_up, &mut work)?;
-            let target = &work.x;
-
-            // Nearest bound the move to x would cross (min fraction, first index on ties).
-            let mut alpha = f64::INFINITY;
-            let mut blocking = usize::MAX;
-            let mut blocking_side = 0i8;
-            for &i in free {
-                let (bound, side) = if target[i] < self.lo[i] {
-                    (self.lo[i], -1)
-                } else if target[i] > self.hi[i] {
-                    (self.hi[i], 1)
-                } else {
-                    continue;
-                };
-                let t = (bound - u[i]) / (target[i] - u[i]);
-                if t < alpha {
-                    alpha = t;
-                    blocking = i;
-                    blocking_side = side;
-                }
-            }
-
-            if blocking != usize::MAX {
-                let alpha = alpha.clamp(0.0, 1.0);
-                for &i in free {
-                    u[i] = (u[i] + alpha * (target[i] - u[i])).clamp(self.lo[i], self.hi[i]);
-                }
-                u[blocking] = if blocking_side < 0 {
-                    self.lo[blocking]
-                } else {
-                    self.hi[blocking]
-                };
-                ws[blocking] = blocking_side;
-                if alpha == 0.0 && blocking == last_released {
-                    keep = blocking;
-                }
-                last_released = usize::MAX;
+        let c = MULTIPLIER_TOL_PER_ROW * rows * f64::EPSILON;
+        let mut noise: Option<(f64, f64)> = None;
+        let mut best = 0.0;
+        let mut release = None;
+        for &i in sub.fixed {
+            if self.lo[i] == self.hi[i] || i == sub.keep {
                 continue;
             }
-
-            // Full move: inside the box by the test above.
-            for &i in free {
-                u[i] = target[i];
+            let mut g = self.wu[i] * db[i];
+            for j in 0..n_v {
+                g += self.a[j][i] * dt[j];
             }
-            // Optimal unless an input of the working set that may be released has a negative
-            // multiplier; with none (e.g. an empty working set) nothing below is needed.
-            if fixed.iter().all(|&i| self.lo[i] == self.hi[i] || i == keep) {
-                converged = true;
-                break;
-            }
-            // Residual of the subproblem's exact solution from the factorisation; the fixed
-            // inputs' `Wu` rows from the data.
-            self.free_residual(free, &rhs, &work, &mut dt, &mut db);
-            for &i in fixed {
-                db[i] = self.wu_up[i] - self.wu[i] * u[i];
-            }
-
-            // Multipliers lambda_i = s_i A_i^T r of the working set. Rounding noise on lambda_i
-            // (first order, from the row-wise backward error of the factorisation and the direct
-            // evaluation of the fixed inputs' own rows):
-            //   c eps (||A_i|| ||r|| + ||P A_i|| (||d|| + ||A_F|| ||u_F||) + wu_i |Wu u_p - Wu u|_i)
-            // where ||d|| and the last term take the magnitudes of the terms summed, not of the
-            // (possibly cancelled) sums,
-            // with c = 4 (n_v + n_u); below minus that it counts as negative. Of the negative
-            // ones, the one with the largest first-order cost decrease lambda_i^2 / ||P A_i||^2
-            // is released.
-            //
-            // The tolerance is a sum of products of non-negative numbers (or NaN, which never
-            // passes `lambda < -tol`), so `lambda < -tol` implies `lambda < 0`: only a negative
-            // lambda_i needs it, and its norms are computed then (those common to all inputs
-            // once). A converged point with saturated inputs, the usual case, needs none.
-            let c = MULTIPLIER_TOL_PER_ROW * rows * f64::EPSILON;
-            let mut noise: Option<(f64, f64)> = None;
-            let mut best = 0.0;
-            let mut release = usize::MAX;
-            for &i in fixed {
-                if self.lo[i] == self.hi[i] || i == keep {
-                    continue;
-                }
-                let mut g = self.wu[i] * db[i];
-                for j in 0..n_v {
-                    g += self.a[j][i] * dt[j];
-                }
-                let lambda = f64::from(ws[i]) * g;
-                if lambda < 0.0 {
-                    let (r_norm, data_noise) = *noise.get_or_insert_with(|| {
-                        let r_norm = (sumsq(&dt[..n_v]) + sumsq(&db[..n_u])).sqrt();
-                        let mut d2 = rhs_terms2;
-                        let mut af2 = 0.0;
-                        let mut x2 = 0.0;
-                        for &i in free {
-                            d2 += self.wu_up[i] * self.wu_up[i];
-                            af2 += self.col_norm2[i];
-                            x2 += u[i] * u[i];
-                        }
-                        // sqrt(d2) + sqrt(af2 x2) <= sqrt(2 (d2 + af2 x2)): one square root.
-                        (r_norm, (2.0 * (d2 + af2 * x2)).sqrt())
-                    });
-                    let perp = self.perp_norm(i, n_f, &work);
-                    let tol = c
-                        * (self.col_norm2[i].sqrt() * r_norm
-                            + perp * data_noise
-                            + self.wu[i] * (self.wu_up[i].abs() + (self.wu[i] * u[i]).abs()));
-                    if lambda < -tol {
-                        let score = lambda / perp.max(f64::MIN_POSITIVE);
-                        if score < best {
-                            best = score;
-                            release = i;
-                        }
+            let lambda = f64::from(ws[i]) * g;
+            if lambda < 0.0 {
+                let (r_norm, data_noise) = *noise.get_or_insert_with(|| {
+                    let r_norm = (sumsq(&dt[..n_v]) + sumsq(&db[..n_u])).sqrt();
+                    let mut d2 = sub.rhs_terms2;
+                    let mut af2 = 0.0;
+                    let mut x2 = 0.0;
+                    for &i in sub.free {
+                        d2 += self.wu_up[i] * self.wu_up[i];
+                        af2 += self.col_norm2[i];
+                        x2 += u[i] * u[i];
+                    }
+                    // sqrt(d2) + sqrt(af2 x2) <= sqrt(2 (d2 + af2 x2)): one square root.
+                    (r_norm, (2.0 * (d2 + af2 * x2)).sqrt())
+                });
+                let perp = self.perp_norm(i, sub.free.len(), sub.work);
+                let tol = c
+                    * (self.col_norm2[i].sqrt() * r_norm
+                        + perp * data_noise
+                        + self.wu[i] * (self.wu_up[i].abs() + (self.wu[i] * u[i]).abs()));
+                if lambda < -tol {
+                    let score = lambda / perp.max(f64::MIN_POSITIVE);
+                    if score < best {
+                        best = score;
+                        release = Some(i);
                     }
                 }
             }
-            keep = usize::MAX;
-            if release == usize::MAX {
-                converged = true;
-                break;
-            }
-            ws[release] = 0;
-            last_released = release;
         }
+        release
+    }
 
-        self.residual(&u, &mut dt, &mut db);
-        let cost = sumsq(&dt[..n_v]) + sumsq(&db[..n_u]);
-        // The solution has the full capacity whatever the work space's; entries from `n_u` on
-        // stay at their initial 0 and `Free`.
+    /// Each input's side at the solution; an input with equal bounds takes the side it presses
+    /// against (`A_i^T d > 0`: it would rise). The solution has the full capacity whatever the
+    /// work space's; entries from `n_u` on stay `Free`.
+    #[inline(always)]
+    fn saturation(
+        &self,
+        u: &[f64; NU],
+        ws: &mut [i8; NU],
+        dt: &[f64; NV],
+        db: &[f64; NU],
+    ) -> [Saturation; MAX_INPUTS] {
         let mut saturation = [Saturation::Free; MAX_INPUTS];
-        for i in 0..n_u {
+        for i in 0..self.n_u {
             if self.lo[i] == self.hi[i] {
-                // The side the input presses against: `A_i^T d > 0` means it would rise.
                 let mut g = self.wu[i] * db[i];
-                for j in 0..n_v {
+                for j in 0..self.n_v {
                     g += self.a[j][i] * dt[j];
                 }
                 ws[i] = if g > 0.0 { 1 } else { -1 };
@@ -832,16 +918,7 @@ impl<const NV: usize, const NU: usize, const NR: usize> Scaled<NV, NU, NR> {
                 _ => Saturation::Free,
             };
         }
-        let mut u_out = [0.0; MAX_INPUTS];
-        u_out[..n_u].copy_from_slice(&u[..n_u]);
-        Ok(WlsSolution {
-            u: u_out,
-            saturation,
-            n_u,
-            iterations,
-            converged,
-            cost,
-        })
+        saturation
     }
 
     /// Least-squares solution of the free inputs, `min_x ||A_F x - d||`, where `d` has the top
