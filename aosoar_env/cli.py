@@ -4,7 +4,7 @@
 
     aosoar fly --task wind_sweep --policy hold --out out/fly     # log + time series + track map
     aosoar fly --policy aosearch --per tick --every 10 --format parquet --out out/aosearch
-    aosoar map --wind-speed 8.5 --slope-deg 23.2 --out out       # the excess-updraft map
+    aosoar map --jet-speed 8.5 --slope-deg 23.2 --out out        # the excess-updraft map
     aosoar fit-wind FIELD.csv --slope-deg 21.3 --jet-speed 8.5 --out my_configs/wind.toml
     aosoar bench                                                 # env throughput
     aosoar bench --policies aosearch aosearch_ref --task default # the policies' benchmark
@@ -227,7 +227,14 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
 
     m = sub.add_parser("map", help="write the excess-updraft map of a tunnel condition")
-    m.add_argument("--wind-speed", type=_positive(float), default=8.5, help="jet speed, m/s")
+    m.add_argument(
+        "--jet-speed",
+        "--wind-speed",
+        dest="jet_speed",
+        type=_positive(float),
+        default=8.5,
+        help="jet speed, m/s (--wind-speed: its former name)",
+    )
     m.add_argument("--slope-deg", type=float, default=23.2, help="ramp slope, deg")
     m.add_argument("--out", default="out", help="output folder or .png path (default: out)")
     m.add_argument("--config", help="configuration folder (a copy of configs/; default: it)")
@@ -278,8 +285,8 @@ def parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser(
         "bench",
-        help="env throughput (aosoar_env.benchmarks); with --policies, the policy benchmark",
-        description="Without --policies: python -m aosoar_env.benchmarks with the other"
+        help="env throughput (aosoar_env.throughput); with --policies, the policy benchmark",
+        description="Without --policies: python -m aosoar_env.throughput with the other"
         " arguments (--decisions, --num-envs). With --policies [POLICY ...]: the policies'"
         " benchmark (python -m aosoar_baselines.benchmark, from the aosoar-baselines"
         " distribution) of those policies (all without names), with the other arguments passed"
@@ -307,9 +314,9 @@ def main(argv: list[str] | None = None) -> int:
                 return 2
             names = ["--policy", *args.policies] if args.policies else []
             return int(benchmark([*names, *rest], prog="aosoar bench --policies") or 0)
-        from . import benchmarks
+        from . import throughput
 
-        return int(benchmarks.main(rest, prog="aosoar bench") or 0)
+        return int(throughput.main(rest, prog="aosoar bench") or 0)
     if rest:
         p.error(f"unrecognized arguments: {' '.join(rest)}")
 
@@ -326,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             print(
                 excess_updraft_map(
-                    path, wind_speed=args.wind_speed, slope_deg=args.slope_deg, config=args.config
+                    path, jet_speed_mps=args.jet_speed, slope_deg=args.slope_deg, config=args.config
                 )
             )
         except ValueError as e:

@@ -14,6 +14,7 @@ lip on the jet's centre line. The wind's x component ``u`` is therefore negative
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,12 +60,19 @@ def _out(a: np.ndarray):
 
 
 def sink_rate(airspeed, config: PathLike | None = None) -> np.ndarray:
-    """Still-air sink rate (m/s, positive down), power off, at ``airspeed`` (m/s).
+    """Still-air sink rate, power off.
 
-    From the full model's trimmed glide (not a separate formula). NaN where no steady power-off
-    glide exists: below 7.76 m/s (the stall: the model's CLmax is 1.06, ``configs/aircraft.toml``)
-    and above 24.4 m/s, where the windmilling propeller's drag exceeds the weight even in a
-    vertical dive.
+    From the full model's trimmed glide (not a separate formula).
+
+    Args:
+        airspeed: m/s (an array or a number).
+        config: A configuration folder (None: the built-in configuration).
+
+    Returns:
+        The sink rate, m/s, positive down; NaN where no steady power-off glide exists: below
+        7.76 m/s (the stall: the model's CLmax is 1.06, ``configs/aircraft.toml``) and above
+        24.4 m/s, where the windmilling propeller's drag exceeds the weight even in a vertical
+        dive.
     """
     (v,) = _arrays(airspeed)
     return _out(_core.sink_rate(v, _config(config)))
@@ -75,40 +83,80 @@ def _query_wind(task, wind) -> tuple:
     return (None if task is None else os.fspath(task)), wind_argument(wind)
 
 
+def _jet_speed(jet_speed_mps, wind_speed, function: str) -> float:
+    """The jet speed argument, m/s, under its name or its former one (``wind_speed``)."""
+    if wind_speed is not None:
+        if jet_speed_mps is not None:
+            raise TypeError(f"{function}(): give jet_speed_mps, not also wind_speed")
+        warnings.warn(
+            f"{function}(): wind_speed is now jet_speed_mps", DeprecationWarning, stacklevel=3
+        )
+        jet_speed_mps = wind_speed
+    if jet_speed_mps is None:
+        raise TypeError(f"{function}() missing required keyword argument: 'jet_speed_mps'")
+    return float(jet_speed_mps)
+
+
+def _csv_jet_speed(csv_jet_speed_mps, csv_jet_speed, function: str) -> float | None:
+    """The CSV's jet speed argument, m/s, under its name or its former one."""
+    if csv_jet_speed is not None:
+        if csv_jet_speed_mps is not None:
+            raise TypeError(f"{function}(): give csv_jet_speed_mps, not also csv_jet_speed")
+        warnings.warn(
+            f"{function}(): csv_jet_speed is now csv_jet_speed_mps",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return csv_jet_speed
+    return csv_jet_speed_mps
+
+
 def wind(
     x,
     z,
     *,
-    wind_speed: float,
+    jet_speed_mps: float | None = None,
     slope_deg: float,
     y=0.0,
     model: str | os.PathLike = "builtin",
-    csv_jet_speed: float | None = None,
+    csv_jet_speed_mps: float | None = None,
     config: PathLike | None = None,
     task: str | os.PathLike | None = None,
     wind=None,
+    wind_speed: float | None = None,
+    csv_jet_speed: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Mean wind ``(u, w)`` in m/s at tunnel-frame points, for a jet speed (m/s) and ramp slope.
+    """Mean wind at tunnel-frame points, for a jet speed and a ramp slope.
 
-    ``model`` is ``"builtin"`` (the physics-based field) or the path of a CSV with columns
-    ``x,z,v_x,v_z[,v_mag]`` like the shared CFD files, scaled with ``wind_speed`` from the speed it
-    was computed at (``csv_jet_speed``; by default read from a name ending in ``_<speed>.csv``),
-    placed by the configuration's ``[csv_grid]`` origin; outside its grid, the built-in model's wind
-    at ``slope_deg``.
+    Args:
+        x, z: Tunnel-frame coordinates, m (arrays broadcast against each other and ``y``).
+        jet_speed_mps: The jet's speed at the nozzle, m/s (formerly ``wind_speed``).
+        slope_deg: The ramp's slope, deg.
+        y: Tunnel-frame y, m.
+        model: ``"builtin"`` (the physics-based field) or the path of a CSV with columns
+            ``x,z,v_x,v_z[,v_mag]`` like the shared CFD files, scaled with ``jet_speed_mps`` from
+            the speed it was computed at, placed by the configuration's ``[csv_grid]`` origin;
+            outside its grid, the built-in model's wind at ``slope_deg``.
+        csv_jet_speed_mps: The jet speed the CSV was computed at, m/s (formerly
+            ``csv_jet_speed``; None: read from a name ending in ``_<speed>.csv``).
+        config: A configuration folder (None: the built-in configuration).
+        task: A built-in task's name or a task file: its wind.
+        wind: Any wind the envs take (``"model"``, a TOML file, a dict of fields:
+            ``docs/wind.md``), ahead of the task's; a field is placed as the task or the dict
+            says and its slopes must include ``slope_deg``.
 
-    ``task`` (a built-in task's name or a task file) gives its wind, ``wind`` any wind the envs
-    take (``"model"``, a TOML file, a dict of fields: ``docs/wind.md``), ahead of the task's; a
-    field is placed as the task or the dict says and its slopes must include ``slope_deg``.
+    Returns:
+        ``(u, w)``, m/s, tunnel frame (``u < 0`` in the jet), of the points' shape.
     """
     xa, ya, za = _arrays(x, y, z)
     u, _v, w = _core.wind(
         xa,
         ya,
         za,
-        float(wind_speed),
+        _jet_speed(jet_speed_mps, wind_speed, "wind"),
         float(slope_deg),
         _model(model),
-        csv_jet_speed,
+        _csv_jet_speed(csv_jet_speed_mps, csv_jet_speed, "wind"),
         _config(config),
         *_query_wind(task, wind),
     )
@@ -116,17 +164,41 @@ def wind(
 
 
 def turbulence_intensity(
-    x, z, *, wind_speed: float, slope_deg: float, y=0.0, config: PathLike | None = None
+    x,
+    z,
+    *,
+    jet_speed_mps: float | None = None,
+    slope_deg: float,
+    y=0.0,
+    config: PathLike | None = None,
+    wind_speed: float | None = None,
 ) -> np.ndarray:
-    """Turbulence intensity (sigma / jet speed) of the built-in model at tunnel-frame points."""
+    """Turbulence intensity of the built-in model at tunnel-frame points.
+
+    Args:
+        x, z, y: Tunnel-frame coordinates, m (broadcast against each other).
+        jet_speed_mps: The jet's speed, m/s (formerly ``wind_speed``).
+        slope_deg: The ramp's slope, deg.
+        config: A configuration folder (None: the built-in configuration).
+
+    Returns:
+        sigma / jet speed at each point, of the points' shape.
+    """
     xa, ya, za = _arrays(x, y, z)
-    return _out(
-        _core.turbulence_intensity(xa, ya, za, float(wind_speed), float(slope_deg), _config(config))
-    )
+    speed = _jet_speed(jet_speed_mps, wind_speed, "turbulence_intensity")
+    return _out(_core.turbulence_intensity(xa, ya, za, speed, float(slope_deg), _config(config)))
 
 
 def ramp_top_edge(slope_deg: float, config: PathLike | None = None) -> tuple[float, float]:
-    """``(x, z)`` of the ramp's top edge in the tunnel frame, m."""
+    """The ramp's top edge.
+
+    Args:
+        slope_deg: The ramp's slope, deg.
+        config: A configuration folder (None: the built-in configuration).
+
+    Returns:
+        ``(x, z)`` of the top edge, tunnel frame, m.
+    """
     return _core.ramp_top_edge(float(slope_deg), _config(config))
 
 
@@ -134,30 +206,40 @@ def excess_updraft(
     x,
     z,
     *,
-    wind_speed: float,
+    jet_speed_mps: float | None = None,
     slope_deg: float,
     model: str | os.PathLike = "builtin",
-    csv_jet_speed: float | None = None,
+    csv_jet_speed_mps: float | None = None,
     config: PathLike | None = None,
     task: str | os.PathLike | None = None,
     wind=None,
+    wind_speed: float | None = None,
+    csv_jet_speed: float | None = None,
 ) -> np.ndarray:
-    """Updraft minus the sink rate at the local airspeed, m/s (paper, Sec. V).
+    """Updraft minus the sink rate at the local airspeed (paper, Sec. V).
 
     Zero where the aircraft can hold its position at zero throttle; NaN where no power-off glide
     exists at the local wind speed (see :func:`sink_rate`): too slow (solids, the separated region
     behind the crest) or too fast (above 24.4 m/s: jet speeds of ~19 m/s and more over the ramp).
-    ``task`` and ``wind``: the wind to use, as in :func:`wind`.
+
+    Args:
+        x, z: Tunnel-frame coordinates, m (broadcast against each other).
+        jet_speed_mps, slope_deg, model, csv_jet_speed_mps, config, task, wind: As in
+            :func:`wind`.
+
+    Returns:
+        The excess updraft, m/s (positive: the aircraft climbs at zero throttle), of the points'
+        shape.
     """
     xa, za = _arrays(x, z)
     return _out(
         _core.excess_updraft(
             xa,
             za,
-            float(wind_speed),
+            _jet_speed(jet_speed_mps, wind_speed, "excess_updraft"),
             float(slope_deg),
             _model(model),
-            csv_jet_speed,
+            _csv_jet_speed(csv_jet_speed_mps, csv_jet_speed, "excess_updraft"),
             _config(config),
             *_query_wind(task, wind),
         )
@@ -182,25 +264,34 @@ class Equilibria:
 
 def soaring_equilibria(
     *,
-    wind_speed: float,
+    jet_speed_mps: float | None = None,
     slope_deg: float,
     dx: float = 0.02,
     model: str | os.PathLike = "builtin",
-    csv_jet_speed: float | None = None,
+    csv_jet_speed_mps: float | None = None,
     config: PathLike | None = None,
     task: str | os.PathLike | None = None,
     wind=None,
+    wind_speed: float | None = None,
+    csv_jet_speed: float | None = None,
 ) -> Equilibria:
     """The zero-throttle soaring equilibria of given conditions: the zero set of the excess
     updraft within 2.5 m of the ramp's top edge (a trim of the full model at each point).
-    ``task`` and ``wind``: the wind to use, as in :func:`wind` (``task="cfd_21"``: in its CFD
-    field)."""
+
+    Args:
+        jet_speed_mps, slope_deg, model, csv_jet_speed_mps, config, task, wind: As in
+            :func:`wind` (``task="cfd_21"``: in its CFD field).
+        dx: The spacing of the vertical lines searched, m.
+
+    Returns:
+        The points, with their airspeed (m/s) and whether each is vertically stable.
+    """
     d = _core.soaring_equilibria(
-        float(wind_speed),
+        _jet_speed(jet_speed_mps, wind_speed, "soaring_equilibria"),
         float(slope_deg),
         float(dx),
         _model(model),
-        csv_jet_speed,
+        _csv_jet_speed(csv_jet_speed_mps, csv_jet_speed, "soaring_equilibria"),
         _config(config),
         *_query_wind(task, wind),
     )
@@ -208,10 +299,21 @@ def soaring_equilibria(
 
 
 def trim(airspeed: float, gamma_deg: float | None = None, config: PathLike | None = None) -> dict:
-    """Trim of the full model at ``airspeed`` (m/s): the power-off glide when ``gamma_deg`` is
-    None, else flight on that air-relative flight path with the throttle free (``gamma_deg=0``:
-    level flight, e.g. holding position in the bare jet). Keys: airspeed, alpha_deg, pitch_deg,
-    elevator_deg, throttle_pct, gamma_deg, sink_rate."""
+    """Trim of the full model.
+
+    Args:
+        airspeed: m/s.
+        gamma_deg: The air-relative flight path, deg, with the throttle free (0: level flight,
+            e.g. holding position in the bare jet); None: the power-off glide.
+        config: A configuration folder (None: the built-in configuration).
+
+    Returns:
+        A dict with airspeed, alpha_deg, pitch_deg, elevator_deg, throttle_pct, gamma_deg and
+        sink_rate.
+
+    Raises:
+        AOSoarError: No trim exists at that airspeed and flight path.
+    """
     return _core.trim(float(airspeed), gamma_deg, _config(config))
 
 
@@ -219,7 +321,7 @@ def fly(
     setpoint,
     seconds: float,
     *,
-    wind_speed: float,
+    jet_speed_mps: float | None = None,
     slope_deg: float,
     seed: int = 0,
     turbulence: bool = True,
@@ -227,22 +329,39 @@ def fly(
     start=None,
     config: PathLike | None = None,
     wind=None,
+    wind_speed: float | None = None,
 ) -> dict:
     """Fly the closed loop (the 6-DOF plant and the paper's INDI + WLS autopilot at 500 Hz)
-    holding ``setpoint`` (tunnel frame, m) for ``seconds``, starting trimmed at ``start``
-    (default: the setpoint). Returns numpy arrays sampled every ``every`` control ticks — time,
-    x/y/z, vx/vy/vz, setpoint_x/y/z, roll/pitch/yaw_deg, p/q/r, elevator/aileron_left/
-    aileron_right/rudder_deg, throttle_pct, airspeed, jet_speed, slope_deg — plus
-    ``mean_cost_terms`` (the AOSearch cost and its terms over the flight, and the mean
-    ``abs_pitch_increment`` of the outer loop's WLS, rad, which the cost leaves out) and ``end``
-    (None, or why the flight ended). 30 min at every=1 is 900,000 samples per array: decimate
-    long flights. ``wind``: the mean wind flown, as the envs take it (None: the built-in model;
-    a gridded field must hold ``slope_deg``).
+    holding a setpoint, starting trimmed.
+
+    Args:
+        setpoint: (x, y, z), tunnel frame, m.
+        seconds: How long, s (at most a day).
+        jet_speed_mps: The jet's speed, m/s (formerly ``wind_speed``).
+        slope_deg: The ramp's slope, deg.
+        seed: The turbulence's seed.
+        turbulence: Dryden turbulence on (True) or the mean wind alone.
+        every: A sample every this many control ticks (30 min at every=1 is 900,000 samples per
+            array: decimate long flights).
+        start: Where the flight starts, (x, y, z), m (None: the setpoint).
+        config: A configuration folder (None: the built-in configuration).
+        wind: The mean wind flown, as the envs take it (None: the built-in model; a gridded
+            field must hold ``slope_deg`` and the setpoint).
+
+    Returns:
+        numpy arrays: time, x/y/z, vx/vy/vz, setpoint_x/y/z, roll/pitch/yaw_deg, p/q/r,
+        elevator/aileron_left/aileron_right/rudder_deg, throttle_pct, motor_throttle_pct,
+        rotor_rpm, airspeed, jet_speed, slope_deg; plus ``mean_cost_terms`` (the AOSearch cost and
+        its terms over the flight, and the mean ``abs_pitch_increment`` of the outer loop's WLS,
+        rad, which the cost leaves out) and ``end`` (None, or why the flight ended).
+
+    Raises:
+        SetpointError: The setpoint or the start is outside the jet or in a solid.
     """
     return _core.fly(
         _point(setpoint, "setpoint"),
         float(seconds),
-        float(wind_speed),
+        _jet_speed(jet_speed_mps, wind_speed, "fly"),
         float(slope_deg),
         whole_number(seed, "seed", 0),
         bool(turbulence),
@@ -262,5 +381,12 @@ def _point(p, name: str) -> list[float]:
 
 
 def check_config(config: PathLike) -> None:
-    """Load and validate a configuration folder; raises ValueError naming file, key and range."""
+    """Load and validate a configuration folder.
+
+    Args:
+        config: The folder.
+
+    Raises:
+        ConfigError: A value that cannot be used, naming its file, key and allowed range.
+    """
     _core.check_config(os.fspath(config))

@@ -8,6 +8,7 @@ Every function writes ``path`` and returns it. They draw on matplotlib figures o
 from __future__ import annotations
 
 import os
+import warnings
 
 import numpy as np
 
@@ -27,14 +28,32 @@ def _figure(figsize, dpi=110, **subplots):
 def excess_updraft_map(
     path: str | os.PathLike,
     *,
-    wind_speed: float = 8.5,
+    jet_speed_mps: float = 8.5,
     slope_deg: float = 23.2,
     extent: tuple[float, float, float, float] | None = None,
     resolution_m: float = 0.02,
     config=None,
+    wind_speed: float | None = None,
 ) -> str:
     """Write the side view of the excess updraft (m/s) over the ramp, with the ramp, the
-    zero-throttle equilibria and the wind's direction, as a PNG. Returns the path."""
+    zero-throttle equilibria and the wind's direction, as a PNG.
+
+    Args:
+        path: The PNG to write.
+        jet_speed_mps: The jet's speed, m/s (formerly ``wind_speed``).
+        slope_deg: The ramp's slope, deg.
+        extent: (x0, x1, z0, z1), tunnel frame, m (None: about the top edge).
+        resolution_m: The grid's spacing, m.
+        config: A configuration folder (None: the built-in configuration).
+
+    Returns:
+        The path written.
+    """
+    if wind_speed is not None:
+        warnings.warn(
+            "excess_updraft_map(): wind_speed is now jet_speed_mps", DeprecationWarning, 2
+        )
+        jet_speed_mps = wind_speed
     x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     if extent is None:
         extent = (x_top - 1.5, min(0.0, x_top + 2.0), max(-0.2, z_top - 0.6), z_top + 1.8)
@@ -43,10 +62,10 @@ def excess_updraft_map(
     zs = np.arange(z0, z1 + 1e-9, resolution_m)
     xg, zg = np.meshgrid(xs, zs)
     excess = physics.excess_updraft(
-        xg, zg, wind_speed=wind_speed, slope_deg=slope_deg, config=config
+        xg, zg, jet_speed_mps=jet_speed_mps, slope_deg=slope_deg, config=config
     )
-    u, w = physics.wind(xg, zg, wind_speed=wind_speed, slope_deg=slope_deg, config=config)
-    eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg, config=config)
+    u, w = physics.wind(xg, zg, jet_speed_mps=jet_speed_mps, slope_deg=slope_deg, config=config)
+    eq = physics.soaring_equilibria(jet_speed_mps=jet_speed_mps, slope_deg=slope_deg, config=config)
 
     fig, ax = _figure((9, 6))
     levels = np.linspace(-2.0, 2.0, 41)
@@ -82,7 +101,7 @@ def excess_updraft_map(
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, upstream; nozzle exit at 0)")
     ax.set_ylabel("z (m, above the nozzle's lower lip)")
-    ax.set_title(f"Excess updraft, jet {wind_speed:.1f} m/s, slope {slope_deg:.1f} deg")
+    ax.set_title(f"Excess updraft, jet {jet_speed_mps:.1f} m/s, slope {slope_deg:.1f} deg")
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
@@ -98,11 +117,13 @@ def equilibria_trends(path: str | os.PathLike, *, conditions=TREND_CONDITIONS, c
     speed and the slope), as a PNG. Returns the path."""
     fig, ax = _figure((9, 5))
     colors = ("tab:blue", "k", "tab:red", "tab:green", "tab:purple", "tab:orange")
-    for i, (wind_speed, slope_deg) in enumerate(conditions):
+    for i, (jet_speed_mps, slope_deg) in enumerate(conditions):
         color = colors[i % len(colors)]
-        eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg, config=config)
+        eq = physics.soaring_equilibria(
+            jet_speed_mps=jet_speed_mps, slope_deg=slope_deg, config=config
+        )
         stable = eq.stable.astype(bool)
-        label = f"jet {wind_speed:.1f} m/s, slope {slope_deg:.1f} deg"
+        label = f"jet {jet_speed_mps:.1f} m/s, slope {slope_deg:.1f} deg"
         ax.plot(eq.x[stable], eq.z[stable], ".", color=color, ms=2.5, label=label)
         x_top, z_top = physics.ramp_top_edge(slope_deg, config)
         ax.plot([0.0, x_top], [0.0, z_top], "-", color=color, lw=1.5)
@@ -316,7 +337,7 @@ def track_map(
             raise ValueError(f"time_range: no rows between {t0} and {t1} s")
         c = {k: v[keep] for k, v in c.items()}
     t, x, z = c["time"], c["x"], c["z"]
-    wind_speed, slope_deg = float(c["jet_speed"][0]), float(c["slope_deg"][0])
+    jet_speed_mps, slope_deg = float(c["jet_speed"][0]), float(c["slope_deg"][0])
     x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     tunnel = render.tunnel(config)
     extent = (
@@ -325,7 +346,7 @@ def track_map(
         max(min(z.min(), z_top) - 0.4, tunnel.floor_z),
         min(max(z.max(), z_top) + 0.4, tunnel.nozzle_height_m + 0.2),
     )
-    xg, zg, excess = render.excess_grid(wind_speed, slope_deg, extent, resolution_m, config)
+    xg, zg, excess = render.excess_grid(jet_speed_mps, slope_deg, extent, resolution_m, config)
 
     fig, ax = _figure((8, 6))
     levels = render.EXCESS_LEVELS
@@ -352,7 +373,7 @@ def track_map(
     ax.set_ylabel("z (m, above the nozzle's lower lip)")
     ax.set_title(
         f"Track, t = {t[0]:.0f}-{t[-1]:.0f} s, over the excess updraft at"
-        f" {wind_speed:.2f} m/s, {slope_deg:.1f} deg",
+        f" {jet_speed_mps:.2f} m/s, {slope_deg:.1f} deg",
         fontsize=10,
     )
     ax.legend(loc="upper right", fontsize=8)

@@ -92,7 +92,7 @@ def tunnel(config: str | os.PathLike | None = None) -> Tunnel:
 
 
 def excess_grid(
-    wind_speed: float,
+    jet_speed_mps: float,
     slope_deg: float,
     extent: tuple[float, float, float, float] = EXTENT,
     resolution_m: float = GRID_M,
@@ -101,7 +101,7 @@ def excess_grid(
     """``(x, z, excess)``: the excess updraft (m/s) on a grid over ``extent`` (m), for the jet
     speed rounded to 0.05 m/s and the slope to 0.05 deg, cached (64 conditions)."""
     return _excess_grid(
-        round(float(wind_speed) / 0.05) * 0.05,
+        round(float(jet_speed_mps) / 0.05) * 0.05,
         round(float(slope_deg) / 0.05) * 0.05,
         tuple(float(v) for v in extent),
         float(resolution_m),
@@ -110,13 +110,13 @@ def excess_grid(
 
 
 @functools.lru_cache(maxsize=64)
-def _excess_grid(wind_speed, slope_deg, extent, resolution_m, config):
+def _excess_grid(jet_speed_mps, slope_deg, extent, resolution_m, config):
     x0, x1, z0, z1 = extent
     xg, zg = np.meshgrid(
         np.arange(x0, x1 + 1e-9, resolution_m), np.arange(z0, z1 + 1e-9, resolution_m)
     )
     excess = physics.excess_updraft(
-        xg, zg, wind_speed=wind_speed, slope_deg=slope_deg, config=config
+        xg, zg, jet_speed_mps=jet_speed_mps, slope_deg=slope_deg, config=config
     )
     for a in (xg, zg, excess):
         a.flags.writeable = False  # shared by every caller of the cache

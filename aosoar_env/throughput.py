@@ -1,4 +1,4 @@
-"""Throughput of the environment: ``python -m aosoar_env.benchmarks``.
+"""Throughput of the environment: ``python -m aosoar_env.throughput``.
 
 Measures, in one run (compare the ratios, not absolute times, on a shared machine):
 the Python overhead of ``AOSoarEnv.step`` over the Rust call it wraps, at the default decision
@@ -90,7 +90,7 @@ def scaling(num_envs: int, steps: int, rounds: int) -> tuple[np.ndarray, np.ndar
     return np.array(ratios), np.array(ceilings)
 
 
-def main(argv: list[str] | None = None, prog: str = "python -m aosoar_env.benchmarks") -> int:
+def main(argv: list[str] | None = None, prog: str = "python -m aosoar_env.throughput") -> int:
     p = argparse.ArgumentParser(prog=prog, description=__doc__)
     p.add_argument(
         "--decisions", type=int, default=300, help="pairs of the Python overhead measurement"

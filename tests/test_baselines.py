@@ -489,7 +489,7 @@ def test_a_new_spot_needs_a_move_and_a_change_of_conditions():
 
 
 def test_equilibrium_distance_is_zero_on_an_equilibrium_and_the_offset_beside_it():
-    eq = physics.soaring_equilibria(wind_speed=8.5, slope_deg=23.2)
+    eq = physics.soaring_equilibria(jet_speed_mps=8.5, slope_deg=23.2)
     region = benchmark.task_region("wind_sweep")
     x_top, z_top = physics.ramp_top_edge(23.2)
     s = eq.stable.astype(bool) & (np.abs(eq.x - (x_top + 0.5)) < 0.011)

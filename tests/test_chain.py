@@ -14,7 +14,9 @@ CHAIN = __import__("pathlib").Path(__file__).resolve().parents[1] / "configs" / 
 
 def test_the_motor_receives_nothing_of_the_first_4_8_percent():
     # Held at the setpoint in the bare jet: a real command; the ESC passes (cmd - 4.8) / 86.6.
-    log = physics.fly([-1.5, 0.0, 1.4], 4.0, wind_speed=8.5, slope_deg=0.0, every=50, config=CHAIN)
+    log = physics.fly(
+        [-1.5, 0.0, 1.4], 4.0, jet_speed_mps=8.5, slope_deg=0.0, every=50, config=CHAIN
+    )
     cmd, motor = log["throttle_pct"], log["motor_throttle_pct"]
     assert log["end"] is None
     expected = np.clip((1110 + 7.9 * cmd - 1148) / 684 * 100, 0, 100)
@@ -27,7 +29,7 @@ def test_the_motor_receives_nothing_of_the_first_4_8_percent():
 
 
 def test_the_curve_model_s_motor_follows_the_command_with_its_lag():
-    log = physics.fly([-1.5, 0.0, 1.4], 2.0, wind_speed=8.5, slope_deg=0.0, every=1)
+    log = physics.fly([-1.5, 0.0, 1.4], 2.0, jet_speed_mps=8.5, slope_deg=0.0, every=1)
     cmd, motor = log["throttle_pct"], log["motor_throttle_pct"]
     # actuators.motor_time_constant_s = 0.043 s: a first-order lag of the command, no threshold.
     lagged = np.empty_like(cmd)

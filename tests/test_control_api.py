@@ -87,7 +87,7 @@ def test_fly_holds_position_in_the_bare_jet_on_38_percent_throttle():
     # Required: no ramp (slope 0, the plate flat at lip height), jet 8.5 m/s, a setpoint in the
     # jet core: within +-5 cm after settling, with 38 +- 4 % throttle.
     sp = [-1.5, 0.0, 1.4]
-    log = physics.fly(sp, 20.0, wind_speed=8.5, slope_deg=0.0, seed=3, every=10)
+    log = physics.fly(sp, 20.0, jet_speed_mps=8.5, slope_deg=0.0, seed=3, every=10)
     assert log["end"] is None
     settled = log["time"] > 10.0
     err = np.sqrt((log["x"] - sp[0]) ** 2 + (log["y"] - sp[1]) ** 2 + (log["z"] - sp[2]) ** 2)[
@@ -100,11 +100,11 @@ def test_fly_holds_position_in_the_bare_jet_on_38_percent_throttle():
 def test_fly_refuses_a_setpoint_outside_the_jet():
     # The error says where the setpoint is, not that no trim exists there.
     with pytest.raises(ValueError, match="z = 4.5 m at x = -1.5 m is outside the jet's core"):
-        physics.fly([-1.5, 0.0, 4.5], 1.0, wind_speed=8.5, slope_deg=0.0)
+        physics.fly([-1.5, 0.0, 4.5], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
     with pytest.raises(ValueError, match="y = 2 m is outside the jet's core"):
-        physics.fly([-1.5, 2.0, 1.4], 1.0, wind_speed=8.5, slope_deg=0.0)
+        physics.fly([-1.5, 2.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
     with pytest.raises(ValueError, match="not finite"):
-        physics.fly([np.nan, 0.0, 1.4], 1.0, wind_speed=8.5, slope_deg=0.0)
+        physics.fly([np.nan, 0.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
 
 
 @pytest.mark.parametrize(
@@ -113,4 +113,4 @@ def test_fly_refuses_a_setpoint_outside_the_jet():
 )
 def test_fly_refuses_bad_counts(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        physics.fly([-1.5, 0.0, 1.4], 1.0, wind_speed=8.5, slope_deg=0.0, **kwargs)
+        physics.fly([-1.5, 0.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0, **kwargs)

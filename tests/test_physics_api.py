@@ -36,28 +36,28 @@ def test_bare_jet_trim_throttle():
 def test_wind_frame_and_shapes():
     x = np.array([-1.0, -2.0, -3.0])
     z = np.array([2.0, 2.0, 2.0])
-    u, w = physics.wind(x, z, wind_speed=8.5, slope_deg=23.2)
+    u, w = physics.wind(x, z, jet_speed_mps=8.5, slope_deg=23.2)
     assert u.shape == x.shape and w.shape == x.shape
     assert np.all(u < 0), "the jet blows towards -x in the tunnel frame"
     # Linear in the jet speed.
-    u2, w2 = physics.wind(x, z, wind_speed=17.0, slope_deg=23.2)
+    u2, w2 = physics.wind(x, z, jet_speed_mps=17.0, slope_deg=23.2)
     np.testing.assert_allclose(u2, 2 * u, rtol=1e-9)
     np.testing.assert_allclose(w2, 2 * w, rtol=1e-9)
 
 
 def test_wind_is_zero_inside_the_ramp():
     x_top, z_top = physics.ramp_top_edge(23.2)
-    u, w = physics.wind(0.5 * x_top, 0.5 * z_top - 0.2, wind_speed=8.5, slope_deg=23.2)
+    u, w = physics.wind(0.5 * x_top, 0.5 * z_top - 0.2, jet_speed_mps=8.5, slope_deg=23.2)
     assert float(u) == 0.0 and float(w) == 0.0
 
 
 def test_a_point_that_is_not_finite_has_no_wind():
     # Outside the jet the air is at rest (0); a NaN position is no position: NaN, not 0.
     u, w = physics.wind(
-        np.array([np.nan, -2.0]), np.array([1.5, np.inf]), wind_speed=8.5, slope_deg=23.2
+        np.array([np.nan, -2.0]), np.array([1.5, np.inf]), jet_speed_mps=8.5, slope_deg=23.2
     )
     assert np.isnan(u).all() and np.isnan(w).all()
-    assert np.isnan(physics.excess_updraft(np.nan, 1.5, wind_speed=8.5, slope_deg=23.2))
+    assert np.isnan(physics.excess_updraft(np.nan, 1.5, jet_speed_mps=8.5, slope_deg=23.2))
 
 
 def test_ramp_top_edge():
@@ -69,17 +69,17 @@ def test_ramp_top_edge():
 def test_excess_updraft_is_updraft_minus_sink():
     x_top, z_top = physics.ramp_top_edge(23.2)
     x, z = x_top + 0.3, z_top + 0.6
-    u, w = physics.wind(x, z, wind_speed=8.5, slope_deg=23.2)
-    e = physics.excess_updraft(x, z, wind_speed=8.5, slope_deg=23.2)
+    u, w = physics.wind(x, z, jet_speed_mps=8.5, slope_deg=23.2)
+    e = physics.excess_updraft(x, z, jet_speed_mps=8.5, slope_deg=23.2)
     assert float(e) == pytest.approx(float(w - physics.sink_rate(np.hypot(u, w))), abs=1e-9)
 
 
 def test_soaring_equilibria_are_zeros_of_the_excess_updraft():
-    eq = physics.soaring_equilibria(wind_speed=8.5, slope_deg=23.2)
+    eq = physics.soaring_equilibria(jet_speed_mps=8.5, slope_deg=23.2)
     assert len(eq) > 10
     # Refined by bisection to 0.1 mm: the excess updraft changes sign within 0.2 mm of each point.
-    below = physics.excess_updraft(eq.x, eq.z - 2e-4, wind_speed=8.5, slope_deg=23.2)
-    above = physics.excess_updraft(eq.x, eq.z + 2e-4, wind_speed=8.5, slope_deg=23.2)
+    below = physics.excess_updraft(eq.x, eq.z - 2e-4, jet_speed_mps=8.5, slope_deg=23.2)
+    above = physics.excess_updraft(eq.x, eq.z + 2e-4, jet_speed_mps=8.5, slope_deg=23.2)
     assert np.all(np.sign(below) != np.sign(above))
     # Stable points: positive below (lifted), negative above (sinks back).
     s = eq.stable.astype(bool)
@@ -95,18 +95,18 @@ def test_soaring_equilibria_are_zeros_of_the_excess_updraft():
 def test_gridded_csv_wind(cfd_dir):
     path = cfd_dir / "2d_ojf_213_8.5.csv"
     x_top, z_top = physics.ramp_top_edge(21.3)
-    u, w = physics.wind(x_top + 0.5, z_top + 0.8, wind_speed=8.5, slope_deg=21.3, model=path)
+    u, w = physics.wind(x_top + 0.5, z_top + 0.8, jet_speed_mps=8.5, slope_deg=21.3, model=path)
     assert float(u) < -5.0 and float(w) > 0.0
-    u2, _ = physics.wind(x_top + 0.5, z_top + 0.8, wind_speed=17.0, slope_deg=21.3, model=path)
+    u2, _ = physics.wind(x_top + 0.5, z_top + 0.8, jet_speed_mps=17.0, slope_deg=21.3, model=path)
     assert float(u2) == pytest.approx(2 * float(u))
 
 
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"wind_speed": 8.5, "slope_deg": 50.0}, "slope_deg"),
-        ({"wind_speed": -1.0, "slope_deg": 23.2}, "jet_speed"),
-        ({"wind_speed": 8.5, "slope_deg": 23.2, "model": "no/such.csv"}, "model"),
+        ({"jet_speed_mps": 8.5, "slope_deg": 50.0}, "slope_deg"),
+        ({"jet_speed_mps": -1.0, "slope_deg": 23.2}, "jet_speed"),
+        ({"jet_speed_mps": 8.5, "slope_deg": 23.2, "model": "no/such.csv"}, "model"),
     ],
 )
 def test_bad_input_raises_value_error(kwargs, match):
@@ -141,14 +141,14 @@ def test_ragged_csv_names_the_file(tmp_path):
     bad = tmp_path / "ragged_8.5.csv"
     bad.write_text("x,z,v_x,v_z\n0,0,1,0\n0.05,0,1,0\n0,0.05,1\n")
     with pytest.raises(ValueError, match="ragged_8.5.csv"):
-        physics.wind(0.0, 1.0, wind_speed=8.5, slope_deg=23.2, model=bad)
+        physics.wind(0.0, 1.0, jet_speed_mps=8.5, slope_deg=23.2, model=bad)
 
 
 def test_csv_missing_column(tmp_path):
     bad = tmp_path / "missing_8.5.csv"
     bad.write_text("x,z,v_x\n0,0,1\n")
     with pytest.raises(ValueError, match="v_z"):
-        physics.wind(0.0, 1.0, wind_speed=8.5, slope_deg=23.2, model=bad)
+        physics.wind(0.0, 1.0, jet_speed_mps=8.5, slope_deg=23.2, model=bad)
 
 
 @settings(max_examples=60, deadline=None)
@@ -159,5 +159,5 @@ def test_csv_missing_column(tmp_path):
     speed=st.floats(0.0, 20.0),
 )
 def test_wind_is_finite_everywhere(x, z, slope, speed):
-    u, w = physics.wind(x, z, wind_speed=speed, slope_deg=slope)
+    u, w = physics.wind(x, z, jet_speed_mps=speed, slope_deg=slope)
     assert np.isfinite(u) and np.isfinite(w)

@@ -120,14 +120,14 @@ def test_physics_fly_takes_a_wind(cfd_dir):
     env = AOSoarEnv("cfd_21")
     _, info = env.reset(seed=0)
     sp = info["setpoint"]
-    f = physics.fly(sp, 5.0, wind_speed=float(info["jet_speed"]), slope_deg=21.3,
+    f = physics.fly(sp, 5.0, jet_speed_mps=float(info["jet_speed"]), slope_deg=21.3,
                     wind=fields(cfd_dir), every=500)  # fmt: skip
-    m = physics.fly(sp, 5.0, wind_speed=float(info["jet_speed"]), slope_deg=21.3, every=500)
+    m = physics.fly(sp, 5.0, jet_speed_mps=float(info["jet_speed"]), slope_deg=21.3, every=500)
     assert f["end"] is None
     # At the CFD standby the model's slower jet needs more throttle.
     assert f["throttle_pct"][-1] < m["throttle_pct"][-1]
     with pytest.raises(ConfigError) as e:
-        physics.fly(sp, 1.0, wind_speed=8.5, slope_deg=23.0, wind=fields(cfd_dir))
+        physics.fly(sp, 1.0, jet_speed_mps=8.5, slope_deg=23.0, wind=fields(cfd_dir))
     assert e.value.key == "slope_deg"  # the argument of fly
 
 
@@ -199,11 +199,11 @@ def test_fields_at_one_slope_and_two_jet_speeds_are_linear_in_the_jet_speed(cfd_
     both = {"fields": [slow, fast]}
     pt = (-2.0, 2.0)  # above the top edge, inside the field
     args = {"slope_deg": 21.3}
-    w_slow = physics.wind(*pt, wind_speed=8.5, wind={"fields": [slow]}, **args)[1]
-    w_fast = physics.wind(*pt, wind_speed=10.0, wind={"fields": [fast]}, **args)[1]
-    mid = physics.wind(*pt, wind_speed=9.25, wind=both, **args)[1]
+    w_slow = physics.wind(*pt, jet_speed_mps=8.5, wind={"fields": [slow]}, **args)[1]
+    w_fast = physics.wind(*pt, jet_speed_mps=10.0, wind={"fields": [fast]}, **args)[1]
+    mid = physics.wind(*pt, jet_speed_mps=9.25, wind=both, **args)[1]
     assert mid == pytest.approx(9.25 * 0.5 * (w_slow / 8.5 + w_fast / 10.0), rel=1e-5)
-    assert physics.wind(*pt, wind_speed=12.0, wind=both, **args)[1] == pytest.approx(
+    assert physics.wind(*pt, jet_speed_mps=12.0, wind=both, **args)[1] == pytest.approx(
         12.0 * w_fast / 10.0, rel=1e-5
     )
     # Its updraft doubled at 10 m/s, no standby needs 20 % at 8.9 m/s: refused at make.
