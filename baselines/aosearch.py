@@ -40,12 +40,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from aosoar_env.env import OBSERVATION_NAMES, task_cost_gains
+from aosoar_env.policy import env_setting, needs_delta_actions
 
 from ._configs import builtin
+from .registry import register
 
 # The built-in settings: the checkout's configs/aosearch.toml (a wheel's copy of it).
 CONFIG = builtin("aosearch.toml")
 VARIANTS = ("paper", "reference")
+# The AOSearch policies and the variant each flies (None: the one aosearch.toml selects).
+AOSEARCH_VARIANTS = {"aosearch": None, "aosearch_ref": "reference"}
 
 # Forward (+x, into the wind), backward, up, down, as (dx, dz).
 DIRECTIONS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
@@ -304,3 +308,20 @@ class AOSearch:
             ]
         ).astype(np.float32)
         return (actions[0] if single else actions), None
+
+
+@register(*AOSEARCH_VARIANTS)
+def _make_aosearch(spec: str, env=None, *, seed: int = 0) -> AOSearch:
+    """The policy ``aosearch`` or ``aosearch_ref`` for ``env``: its largest step, its task's
+    cost gains and its configuration folder's ``aosearch.toml`` (without an env, the built-in
+    one's)."""
+    needs_delta_actions(spec, env)
+    variant = AOSEARCH_VARIANTS[spec]
+    if env is None:
+        return AOSearch(seed, config=AOSearchConfig.load(variant=variant))
+    return AOSearch(
+        seed,
+        max_step_m=float(env_setting(env, "max_step_m")),
+        gains=env_setting(env, "cost_gains"),
+        config=AOSearchConfig.for_folder(env_setting(env, "config"), variant),
+    )

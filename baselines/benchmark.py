@@ -67,7 +67,13 @@ import time
 
 import numpy as np
 
-POLICIES = ("aosearch", "aosearch_ref", "ppo", "sac", "random", "hold")
+from aosoar_env.policy import BUILT_IN
+
+from .policies import NAMES
+
+# The policies in the order of the summary's rows: this package's, then the env's two
+# references from the other end (random, then hold).
+POLICIES = (*(n for n in NAMES if n not in BUILT_IN), *reversed(BUILT_IN))
 TASKS = ("default", "wind_sweep", "slope_sweep")
 SOARED_PCT = 1.0  # zero-throttle soaring is mean throttle < 1 % (logs without the
 # env's own ``soared`` column; the env flags it with its task's ``soared_throttle_pct``, 1 %) ...
@@ -217,7 +223,7 @@ def _aosearch(config: str | None = None, variant: str | None = None) -> tuple[fl
 
 def _variant_of(policy: str | None) -> str | None:
     """The AOSearch variant whose threshold a policy's metrics use (None: the file's)."""
-    from .policies import AOSEARCH_VARIANTS
+    from .aosearch import AOSEARCH_VARIANTS
 
     return AOSEARCH_VARIANTS.get(policy)
 

@@ -309,6 +309,21 @@ def test_make_policy_names_and_errors():
     assert make_policy("aosearch", dummy).max_step_m == 0.5
 
 
+def test_the_entry_points_are_the_registrys_names_and_patterns():
+    """``baselines/pyproject.toml`` cannot be generated from the registry: it must list every
+    registered name and pattern (but the env's own) as an entry point of make_policy."""
+    import tomllib
+
+    from aosoar_baselines import registry
+    from aosoar_env.policy import BUILT_IN, GROUP
+
+    with open(Path(__file__).resolve().parents[1] / "baselines" / "pyproject.toml", "rb") as f:
+        entry_points = tomllib.load(f)["project"]["entry-points"][GROUP]
+    registered = [n for n in (*registry.names(), *registry.patterns()) if n not in BUILT_IN]
+    assert sorted(entry_points) == sorted(registered)
+    assert set(entry_points.values()) == {"aosoar_baselines.policies:make_policy"}
+
+
 def test_a_model_trained_on_the_shorter_observation_and_smaller_step_acts_as_it_learned():
     """A model trained on the 21-entry observation with 0.3 m delta steps (the kept models)
     reads the first 21 entries of today's and moves as far as it learned to; a record's
