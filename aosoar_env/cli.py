@@ -194,6 +194,8 @@ def _fit_wind(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from .policy import describe
+
     p = argparse.ArgumentParser(
         prog="aosoar",
         description="AOSoar: fly, log and plot the simulated soaring MAV; benchmarks.",
@@ -205,9 +207,7 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument(
         "--policy",
         default="hold",
-        help="hold, random (built in); with aosoar-baselines installed aosearch, aosearch_ref (the"
-        " reference code's AOSearch variant), ppo, sac or a stable-baselines3 PATH.zip"
-        " (default: hold)",
+        help=f"{describe().replace('%', '%%')} (default: hold)",
     )
     f.add_argument("--seed", type=int, default=0, help="episode and policy seed (default: 0)")
     f.add_argument("--per", choices=("decision", "tick"), default="decision", help="log rows")

@@ -135,6 +135,15 @@ def available() -> list[str]:
     return [*BUILT_IN, *sorted(names, key=_is_pattern)]
 
 
+def describe() -> str:
+    """The specs :func:`available` lists, for a command line's help: ``hold, random (built in)``
+    and the installed distributions' names and patterns, or where the repository's others come
+    from when none is installed."""
+    installed = available()[len(BUILT_IN) :]
+    where = f"installed: {', '.join(installed)}" if installed else "more come with aosoar-baselines"
+    return f"{', '.join(BUILT_IN)} (built in); {where}"
+
+
 def _is_pattern(name: str) -> bool:
     return any(c in name for c in "*?[")
 
