@@ -146,7 +146,7 @@ def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
         "0.3 in cost); AOSearch's, hold's and random's rows stayed the same to the last digit.",
         "",
         summarize(rows),
-        "## The issue's targets, evaluated on these rows",
+        "## The targets, evaluated on these rows",
         "",
         "| target | measured | met |",
         "| --- | --- | --- |",
