@@ -99,9 +99,20 @@ class AOSearchConfig:
 
     @classmethod
     def load(cls, path: str | os.PathLike = CONFIG, variant: str | None = None) -> AOSearchConfig:
-        """Read and check ``path`` (both variants' tables) and return the variant ``variant``,
-        by default the one its ``variant`` key selects; a bad file raises ``ValueError`` naming
-        the file, the key and what it must be."""
+        """Read and check ``path`` (both variants' tables) and return one variant.
+
+        Args:
+            path: an ``aosearch.toml``; by default the built-in ``configs/aosearch.toml``.
+            variant: ``"paper"`` or ``"reference"``; None: the one the file's ``variant`` key
+                selects.
+
+        Returns:
+            The variant's settings.
+
+        Raises:
+            ValueError: an unknown ``variant``, or a bad file (naming the file, the key and what
+                it must be).
+        """
         path = os.fspath(path)
         with open(path, "rb") as f:
             t = tomllib.load(f)
@@ -128,8 +139,19 @@ class AOSearchConfig:
     def for_folder(
         cls, config_dir: str | os.PathLike | None, variant: str | None = None
     ) -> AOSearchConfig:
-        """``<config_dir>/aosearch.toml`` if the folder has one, else ``configs/aosearch.toml``:
-        the variant ``variant``, by default the file's."""
+        """A configuration folder's settings: ``<config_dir>/aosearch.toml`` if the folder has
+        one, else ``configs/aosearch.toml``.
+
+        Args:
+            config_dir: a configuration folder (a copy of ``configs/``); None: the built-in one.
+            variant: ``"paper"`` or ``"reference"``; None: the one the file selects.
+
+        Returns:
+            The variant's settings.
+
+        Raises:
+            ValueError: as :meth:`load`.
+        """
         if config_dir is not None:
             path = os.path.join(os.fspath(config_dir), "aosearch.toml")
             if os.path.isfile(path):
@@ -137,6 +159,8 @@ class AOSearchConfig:
         return cls.load(variant=variant)
 
     def step_size(self, cost: float) -> float:
+        """The step (m) after a decision of cost ``cost``: that of the first factor of
+        ``cost_over_threshold`` whose multiple of the threshold ``cost`` reaches, else the last."""
         for factor, step in zip(self.cost_over_threshold, self.step_m, strict=True):
             if cost >= factor * self.threshold:
                 return step
@@ -241,12 +265,22 @@ class AOSearch:
     """Algorithm 1 of the paper as a policy (or the reference variant, with the reference
     ``config``): ``predict(obs) -> (action, None)``.
 
-    ``obs`` is one observation (22,) or a batch (n, 22); each env of a batch has its own search
+    ``obs`` is one observation (23,) or a batch (n, 23); each env of a batch has its own search
     state, restarted where ``episode_start`` is true (and for all envs at the first call).
-    ``seed`` fixes the random directions; env i of a batch uses the stream ``(seed, i)``.
-    ``gains`` weigh the observation's cost terms: the env's ``cost_gains`` (what
-    :func:`aosoar_baselines.policies.make_policy` passes), by default the ``default`` task's.
-    ``config``: the variant and its numbers, by default ``configs/aosearch.toml``'s selected one.
+
+    Args:
+        seed: fixes the random directions; env i of a batch uses the stream ``(seed, i)``.
+        max_step_m: the env's largest setpoint move, m (its ``max_step_m``): an action is the
+            move divided by it.
+        gains: weigh the observation's cost terms: the env's ``cost_gains`` (what
+            :func:`aosoar_baselines.policies.make_policy` passes), by default the ``default``
+            task's.
+        config: the variant and its numbers, by default ``configs/aosearch.toml``'s selected
+            one.
+
+    Raises:
+        ValueError: ``max_step_m`` is not > 0, ``gains`` are not four finite numbers >= 0, or
+            the variant's largest step exceeds ``max_step_m``.
     """
 
     def __init__(
@@ -288,6 +322,20 @@ class AOSearch:
         self._searches, self._episodes = [], []
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        """The next setpoint move of each env, after the decision its observation reports.
+
+        Args:
+            observation: one observation, or a batch of one per env.
+            state: unused (stable-baselines3's signature).
+            episode_start: per env, whether an episode starts here (its search restarts).
+            deterministic: unused: the random choices come from the seed.
+
+        Returns:
+            ``(actions, None)``: the moves divided by ``max_step_m``, float32.
+
+        Raises:
+            ValueError: an observation does not have the env's number of entries.
+        """
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1
         batch = obs.reshape(1, -1) if single else obs

@@ -112,9 +112,21 @@ def fly_episode(
     policy_cache: dict | None = None,
     config: str | None = None,
 ) -> dict:
-    """Fly one episode (in the configuration folder ``config``, default the built-in one) with
-    ``policy``: a name for :func:`make_policy`, or a policy itself (``predict`` as SB3's);
-    returns the per-decision log (numpy columns) and its termination."""
+    """Fly one episode, logged per decision.
+
+    Args:
+        policy: a spec for :func:`aosoar_baselines.policies.make_policy`, or a policy itself
+            (``predict`` as SB3's).
+        task: a task name or ``.toml`` path.
+        seed: the episode's seed, and the policy's.
+        policy_cache: where ``ppo`` and ``sac`` are kept once made, to be reused (None: made
+            for this episode).
+        config: the configuration folder (None: the built-in one).
+
+    Returns:
+        ``log`` (the per-decision log, numpy columns), ``termination`` (why it ended before
+        its horizon, or None) and ``crashed``.
+    """
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401
@@ -171,8 +183,25 @@ def run(
     progress: bool = True,
     config: str | os.PathLike | None = None,
 ) -> list[dict]:
-    """Run every (policy, task, seed) in the configuration folder ``config`` (default the
-    built-in ``configs/``); write results.csv, summary.md and figures into ``out``."""
+    """Run every (policy, task, seed); write results.csv, summary.md and the figures.
+
+    Args:
+        policies: policy specs (:func:`check_jobs`).
+        tasks: task names or ``.toml`` paths.
+        seeds: the episodes' seeds.
+        out: the folder to write into (made if missing).
+        jobs: episodes flown in parallel, in processes (1: in this one).
+        figure_seed: the seed whose episodes get figures (None: the first).
+        progress: show a progress bar, and the time taken.
+        config: the configuration folder (None: the built-in ``configs/``).
+
+    Returns:
+        The rows of results.csv, one per episode, sorted by task, policy and seed: ``policy``,
+        ``task``, ``seed`` and :func:`episode_metrics`.
+
+    Raises:
+        ValueError: as :func:`check_jobs`, before any episode is flown.
+    """
     from tqdm import tqdm
 
     config = None if config is None else os.fspath(config)
@@ -212,6 +241,16 @@ def run(
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m aosoar_baselines.benchmark") -> int:
+    """The command line: run the benchmark, print its summary and the targets and, with
+    ``--doc``, write the report.
+
+    Args:
+        argv: the arguments (None: ``sys.argv[1:]``).
+        prog: the program's name in the usage (``aosoar bench --policies`` passes its own).
+
+    Returns:
+        The exit status, 0; bad arguments exit with argparse's 2.
+    """
     parser = argparse.ArgumentParser(
         prog=prog,
         description=__doc__,

@@ -20,8 +20,18 @@ TASKS = ("default", "wind_sweep", "slope_sweep")
 
 
 def check_jobs(policies, tasks, config: str | None = None) -> None:
-    """An unknown policy or task, or a bad configuration folder, raises ``ValueError`` before
-    any episode is flown."""
+    """Check a run's jobs before any episode is flown.
+
+    Args:
+        policies: policy specs: :data:`POLICIES`' names, models kept in
+            ``baselines/trained`` (by name) or ``.zip`` paths.
+        tasks: task names or ``.toml`` paths.
+        config: the configuration folder (None: the built-in one).
+
+    Raises:
+        ValueError: an unknown policy or task, or a bad configuration folder (or its
+            ``aosearch.toml``).
+    """
     from .policies import TRAINED
 
     for p in policies:
@@ -47,8 +57,15 @@ def check_jobs(policies, tasks, config: str | None = None) -> None:
 
 
 def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
-    """The reproduction's targets, evaluated on the rows: (what, measured, met). None: not run,
-    or reported without a target."""
+    """The reproduction's targets, evaluated on the rows.
+
+    Args:
+        rows: rows of ``results.csv``, as :func:`aosoar_baselines.benchmark.run` returns them.
+
+    Returns:
+        ``(what, measured, met)`` per target; ``met`` None: not run, or reported without a
+        target.
+    """
     out = []
 
     def of(policy, task):

@@ -127,11 +127,22 @@ def episode_metrics(
     config: str | None = None,
     policy: str | None = None,
 ) -> dict:
-    """The benchmark's per-episode metrics from a per-decision log (see the doc of
-    :mod:`aosoar_baselines.benchmark`);
-    ``task`` bounds the equilibria to its search region; ``config`` is the configuration folder
-    the episode was flown in (its equilibria, its AOSearch threshold); ``policy`` the policy
-    that flew it (``aosearch_ref``: its variant's threshold)."""
+    """The benchmark's per-episode metrics from a per-decision log (defined in the doc of
+    :mod:`aosoar_baselines.benchmark`).
+
+    Args:
+        log: the per-decision log's columns (:class:`aosoar_env.flightlog.FlightLog`'s
+            ``columns``).
+        termination: why the episode ended before its horizon (None: it did not).
+        task: the task flown: the equilibria are those of its wind inside its search region
+            (None: of the wind model, anywhere).
+        config: the configuration folder the episode was flown in (its equilibria, its
+            AOSearch threshold).
+        policy: the policy that flew it (``aosearch_ref``: its variant's threshold).
+
+    Returns:
+        The metrics by name: a row of ``results.csv`` but its policy, task and seed.
+    """
     t = log["time"]
     dt = np.diff(np.concatenate([[0.0], t]))
     throttle = log["throttle_pct"]

@@ -55,19 +55,20 @@ def make_policy(spec: str | os.PathLike, env=None, *, seed: int = 0):
     """The policy named by ``spec`` (see the module's doc) for ``env``.
 
     Args:
-        spec: A policy name, a kept model's name, or a path to a stable-baselines3 ``.zip``
+        spec: a policy's name, a kept model's name or a path to a stable-baselines3 ``.zip``
             (optionally as ``ppo:PATH`` / ``sac:PATH``).
-        env: A single env or a vector env of AOSoar-v0, delta actions unless the policy is a
-            trained absolute-action model; None for a policy that needs none (not ``random``,
-            and a trained model then goes unchecked).
-        seed: The policy's random stream (``random``'s actions, AOSearch's directions).
+        env: a single env or a vector env of AOSoar-v0, delta actions unless the policy is a
+            trained absolute-action model; None for a policy that needs none (all but
+            ``random``; a trained model is then not fitted to an env).
+        seed: the policy's random choices (``random``'s actions, AOSearch's directions).
 
     Returns:
         A :class:`aosoar_env.policy.Policy`.
 
     Raises:
-        ValueError: If ``spec`` names no policy, its file is missing or unreadable as PPO or
-            SAC, or the policy does not fit ``env`` (its action mode or a model's spaces).
+        ValueError: ``spec`` names no policy; a model's file or the statistics it was trained
+            with are missing, or its algorithm cannot be told; the policy does not fit ``env``
+            (delta actions, a model's spaces).
     """
     spec = os.fspath(spec)
     factory = registry.find(spec)

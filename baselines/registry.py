@@ -41,14 +41,14 @@ def register(
     find it (a test checks that the two agree); a ``match`` is this package's own.
 
     Args:
-        *names: Policy names and patterns the factory makes.
-        match: A test of a spec that no name or pattern covers.
+        *names: the policy names and patterns the factory makes.
+        match: a test of the specs no name or pattern covers that it makes too.
 
     Returns:
-        The decorator, which returns the factory unchanged.
+        The decorator (it returns the factory unchanged).
 
     Raises:
-        ValueError: If one of ``names`` is registered already for another factory.
+        ValueError: one of ``names`` is registered already, for another factory.
     """
 
     def decorator(factory: PolicyFactory) -> PolicyFactory:
@@ -87,10 +87,10 @@ def find(spec: str) -> PolicyFactory | None:
     pattern ``spec`` matches, else the first whose ``match`` is true of it.
 
     Args:
-        spec: A policy spec (a name, a path, ``ppo:PATH``).
+        spec: a policy spec (a name, a path, ``ppo:PATH``).
 
     Returns:
-        The factory, or None if nothing registered makes ``spec``.
+        The factory, or None if no registered one makes ``spec``.
     """
     if spec in _BY_NAME and not _is_pattern(spec):
         return _BY_NAME[spec]

@@ -42,7 +42,14 @@ class Trained:
     ``obs_len``: feed the model only the observation's first ``obs_len`` entries (a model
     trained before entries were appended to the observation; None: all). ``action_scale``: its
     actions times this (a delta-action model trained with another ``max_step_m``: its moves
-    stay the ones it learned). :func:`_check_model_fits` sets both for the env it is made for."""
+    stay the ones it learned). :func:`_check_model_fits` sets both for the env it is made for.
+
+    Args:
+        model: the stable-baselines3 model.
+        normalizer: its ``VecNormalize`` with the training's observation statistics (None: it
+            was trained on raw observations).
+        record: the training run's record (``<model>.json``), if there is one.
+    """
 
     def __init__(self, model, normalizer=None, record: dict | None = None):
         self.model = model
@@ -55,6 +62,8 @@ class Trained:
         self.time_left_max_s: float | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        """The model's ``predict`` on the observation as it saw observations in training (cut,
+        clipped, normalised), its actions rescaled to the moves it learned."""
         obs = np.asarray(observation, dtype=np.float32)
         if self.obs_len is not None:
             obs = obs[..., : self.obs_len]
@@ -70,8 +79,20 @@ class Trained:
 
 
 def load_sb3(path: str | os.PathLike, algo: str | None = None) -> Trained:
-    """A stable-baselines3 PPO or SAC model from ``path`` (the algorithm from ``algo`` or, if not
-    given, from the file name)."""
+    """A stable-baselines3 PPO or SAC model, with the observation statistics saved beside it.
+
+    Args:
+        path: the model's ``.zip``: a final model or a training checkpoint.
+        algo: ``"ppo"`` or ``"sac"``; None: the algorithm from the file name.
+
+    Returns:
+        The model as a :class:`Trained` policy, with its training run's record if there is one,
+        not yet fitted to an env (:func:`_check_model_fits`).
+
+    Raises:
+        ValueError: the file is missing; the algorithm cannot be told from the file name; the
+            model was trained on normalised observations and their statistics are missing.
+    """
     import pickle
 
     path = os.fspath(path)

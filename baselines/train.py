@@ -29,6 +29,21 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def load_config(algo: str, path: str | None = None) -> dict:
+    """The training settings for ``algo``, checked.
+
+    Args:
+        algo: ``"ppo"`` or ``"sac"`` (names the built-in file).
+        path: a TOML of those keys; None: the built-in ``configs/train_<algo>.toml``.
+
+    Returns:
+        The settings: ``task``, ``num_envs``, ``total_timesteps``, ``hyperparameters`` and, if
+        given, ``normalize_obs``, ``normalize_reward`` and ``env_config`` (a path from the
+        TOML's folder).
+
+    Raises:
+        ValueError: a key missing or unknown, or ``num_envs`` or ``total_timesteps`` not a
+            whole number >= 1.
+    """
     path = path or builtin(f"train_{algo}.toml")
     with open(path, "rb") as f:
         cfg = tomllib.load(f)
@@ -61,6 +76,23 @@ def train(
     config: str | None = None,
     progress: bool = True,
 ) -> dict:
+    """Train an agent over the native vector env and save it (the files: the module's doc).
+
+    Args:
+        algo: ``"ppo"`` or ``"sac"``.
+        seed: the seed of the envs and of the learner.
+        timesteps: the decisions to train for (None: the settings' ``total_timesteps``).
+        out: the folder to write into (default ``baselines/trained``).
+        config: the training settings' TOML (None: ``configs/train_<algo>.toml``;
+            :func:`load_config`).
+        progress: show a progress bar.
+
+    Returns:
+        The run's record, as written to ``<algo>_<task>.json``.
+
+    Raises:
+        ValueError: an unknown ``algo``, or bad settings (:func:`load_config`).
+    """
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import CheckpointCallback
@@ -122,8 +154,8 @@ def train(
         "command": "python -m aosoar_baselines.train " + shlex.join(sys.argv[1:]),
         "config": cfg,
         "model": os.path.basename(model_path),
-        # The delta action's largest move it learned with (aosoar_baselines.policies rescales its
-        # actions in an env whose max_step_m differs).
+        # The delta action's largest move it learned with (aosoar_baselines.sb3_models rescales
+        # its actions in an env whose max_step_m differs).
         "max_step_m": base.max_step_m,
     }
     if isinstance(venv, VecNormalize):
@@ -136,6 +168,14 @@ def train(
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line: train, then print the run's record (without its settings).
+
+    Args:
+        argv: the arguments (None: ``sys.argv[1:]``).
+
+    Returns:
+        The exit status, 0.
+    """
     parser = argparse.ArgumentParser(
         prog="python -m aosoar_baselines.train",
         description=__doc__,
