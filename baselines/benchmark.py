@@ -59,27 +59,26 @@ and task (``--figure-seed``), the paper-style figures.
 from __future__ import annotations
 
 import argparse
-import csv
-import functools
 import multiprocessing as mp
 import os
 import time
 
 import numpy as np
 
-POLICIES = ("aosearch", "aosearch_ref", "ppo", "sac", "random", "hold")
-TASKS = ("default", "wind_sweep", "slope_sweep")
-SOARED_PCT = 1.0  # zero-throttle soaring is mean throttle < 1 % (logs without the
-# env's own ``soared`` column; the env flags it with its task's ``soared_throttle_pct``, 1 %) ...
-SOARED_FOR_S = 10.0  # ... for at least 10 s
-FIELDS = (
-    "policy", "task", "seed", "duration_s", "mean_throttle_pct", "soaring_throttle_pct",
-    "mean_motor_throttle_pct", "soaring_motor_throttle_pct", "time_to_zero_throttle_s",
-    "time_to_soaring_s", "time_to_threshold_s", "threshold_throttle_pct", "soaring_fraction",
-    "soaring_onsets", "new_spots", "mean_cost", "crashed",
-    "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
-    "final_x_from_edge_m", "final_z_above_edge_m", "jet_speed_start", "slope_deg_start",
-)  # fmt: skip
+# The benchmark's parts, importable from here as before.
+from .checks import POLICIES, TASKS, check_jobs, checks  # noqa: F401
+from .metrics import (  # noqa: F401
+    CHANGED_JET_MPS,
+    CHANGED_SLOPE_DEG,
+    SOARED_FOR_S,
+    SOARED_PCT,
+    episode_metrics,
+    equilibrium_distance,
+    new_spots,
+    soaring_stretches,
+    task_region,
+)
+from .report import FIELDS, summarize, write_doc, write_figures, write_results  # noqa: F401
 
 
 def task_label(task: str) -> str:
@@ -106,69 +105,6 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
-@functools.lru_cache(maxsize=256)
-def _equilibria(
-    jet_speed: float,
-    slope_deg: float,
-    region_from_edge,
-    config: str | None = None,
-    task: str | None = None,
-) -> np.ndarray:
-    from aosoar_env import physics
-
-    eq = physics.soaring_equilibria(
-        wind_speed=jet_speed, slope_deg=slope_deg, config=config, task=task
-    )
-    keep = eq.stable.astype(bool)
-    if region_from_edge is not None:
-        (x0, x1), (z0, z1) = region_from_edge
-        x_top, z_top = physics.ramp_top_edge(slope_deg, config=config)
-        dx, dz = eq.x - x_top, eq.z - z_top
-        keep &= (dx >= x0) & (dx <= x1) & (dz >= z0) & (dz <= z1)
-    return np.column_stack([eq.x[keep], eq.z[keep]])
-
-
-@functools.lru_cache(maxsize=16)
-def task_region(task: str, config: str | None = None):
-    """A task's search region relative to the ramp's top edge, ((x0, x1), (z0, z1)) in m."""
-    from aosoar_env import _core
-
-    return _core.task_settings(task, config)[0]
-
-
-def equilibrium_distance(
-    x: float,
-    z: float,
-    jet_speed: float,
-    slope_deg: float,
-    region_from_edge=None,
-    config: str | None = None,
-    task: str | None = None,
-) -> float:
-    """Distance (m) from (x, z) to the nearest stable zero-throttle equilibrium (inside
-    ``region_from_edge``, if given) in ``task``'s wind (None: the wind model), the conditions
-    rounded to 0.05 m/s and 0.05 deg (the band moves by about a centimetre in between)."""
-    points = _equilibria(
-        round(jet_speed * 20) / 20, round(slope_deg * 20) / 20, region_from_edge, config, task
-    )
-    if len(points) == 0:
-        return float("nan")
-    return float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - z)))
-
-
-def write_results(rows: list[dict], out: str) -> None:
-    """``results.csv`` (one row per episode, sorted by task, policy, seed) and ``summary.md``
-    into the folder ``out``."""
-    rows = sorted(rows, key=lambda r: (r["task"], r["policy"], r["seed"]))
-    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(summarize(rows))
-
-
 def fly_episode(
     policy,
     task: str,
@@ -176,9 +112,21 @@ def fly_episode(
     policy_cache: dict | None = None,
     config: str | None = None,
 ) -> dict:
-    """Fly one episode (in the configuration folder ``config``, default the built-in one) with
-    ``policy``: a name for :func:`make_policy`, or a policy itself (``predict`` as SB3's);
-    returns the per-decision log (numpy columns) and its termination."""
+    """Fly one episode, logged per decision.
+
+    Args:
+        policy: a spec for :func:`aosoar_baselines.policies.make_policy`, or a policy itself
+            (``predict`` as SB3's).
+        task: a task name or ``.toml`` path.
+        seed: the episode's seed, and the policy's.
+        policy_cache: where ``ppo`` and ``sac`` are kept once made, to be reused (None: made
+            for this episode).
+        config: the configuration folder (None: the built-in one).
+
+    Returns:
+        ``log`` (the per-decision log, numpy columns), ``termination`` (why it ended before
+        its horizon, or None) and ``crashed``.
+    """
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401
@@ -205,139 +153,6 @@ def fly_episode(
     return {"log": env.columns, "termination": termination, "crashed": termination is not None}
 
 
-@functools.cache
-def _aosearch(config: str | None = None, variant: str | None = None) -> tuple[float, float]:
-    """AOSearch's threshold and its smallest step (m), from ``config``'s ``aosearch.toml`` if
-    it has one: those of ``variant``, by default the one the file selects."""
-    from .aosearch import AOSearchConfig
-
-    c = AOSearchConfig.for_folder(config, variant)
-    return c.threshold, min(c.step_m)
-
-
-def _variant_of(policy: str | None) -> str | None:
-    """The AOSearch variant whose threshold a policy's metrics use (None: the file's)."""
-    from .policies import AOSEARCH_VARIANTS
-
-    return AOSEARCH_VARIANTS.get(policy)
-
-
-# A change of conditions, for ``new_spots``: the rounding of the equilibria's cache.
-CHANGED_JET_MPS, CHANGED_SLOPE_DEG = 0.05, 0.05
-
-
-def soaring_stretches(t: np.ndarray, soaring: np.ndarray) -> list[tuple[int, int]]:
-    """(first, last) decision of each run of soaring decisions lasting at least 10 s (a lone
-    5 s soaring decision is not one)."""
-    dt = np.diff(np.concatenate([[0.0], t]))
-    out, start, length = [], None, 0.0
-    for k in range(len(t) + 1):
-        if k < len(t) and soaring[k]:
-            if start is None:
-                start, length = k, 0.0
-            length += dt[k]
-            continue
-        if start is not None and length >= SOARED_FOR_S - 1e-9:
-            out.append((start, k - 1))
-        start = None
-    return out
-
-
-def new_spots(log: dict, stretches: list[tuple[int, int]], min_move_m: float) -> int:
-    """How many stretches began at a new spot after the conditions changed (module doc)."""
-    count = 0
-    for (a0, a1), (b0, _) in zip(stretches[:-1], stretches[1:], strict=True):
-        moved = np.hypot(
-            log["setpoint_x"][b0] - log["setpoint_x"][a1],
-            log["setpoint_z"][b0] - log["setpoint_z"][a1],
-        )
-        changed = (
-            abs(log["jet_speed"][b0] - log["jet_speed"][a0]) > CHANGED_JET_MPS
-            or abs(log["slope_deg"][b0] - log["slope_deg"][a0]) > CHANGED_SLOPE_DEG
-        )
-        count += bool(moved >= min_move_m - 1e-9 and changed)
-    return count
-
-
-def episode_metrics(
-    log: dict,
-    termination: str | None,
-    task: str | None = None,
-    config: str | None = None,
-    policy: str | None = None,
-) -> dict:
-    """The benchmark's per-episode metrics from a per-decision log (see the module's doc);
-    ``task`` bounds the equilibria to its search region; ``config`` is the configuration folder
-    the episode was flown in (its equilibria, its AOSearch threshold); ``policy`` the policy
-    that flew it (``aosearch_ref``: its variant's threshold)."""
-    t = log["time"]
-    dt = np.diff(np.concatenate([[0.0], t]))
-    throttle = log["throttle_pct"]
-    motor = log["motor_throttle_pct"] if "motor_throttle_pct" in log else throttle
-    soaring = np.asarray(log["soared"], bool) if "soared" in log else motor < SOARED_PCT
-    threshold, min_step_m = _aosearch(config, _variant_of(policy))
-    stretches = soaring_stretches(t, soaring)
-    start_soar = stretches[0][0] if stretches else None
-    region = task_region(task, config) if task is not None else None
-    dist = np.array(
-        [
-            equilibrium_distance(x, z, v, s, region, config, task)
-            for x, z, v, s in zip(
-                log["x"], log["z"], log["jet_speed"], log["slope_deg"], strict=True
-            )
-        ]
-    )
-    duration = float(t[-1]) if len(t) else 0.0
-    weights = dt / dt.sum() if dt.sum() > 0 else dt
-    m = {
-        "duration_s": duration,
-        "mean_throttle_pct": float(np.sum(weights * throttle)),
-        "soaring_throttle_pct": float("nan"),
-        "mean_motor_throttle_pct": float(np.sum(weights * motor)),
-        "soaring_motor_throttle_pct": float("nan"),
-        "time_to_zero_throttle_s": float("nan"),
-        "time_to_soaring_s": float("nan"),
-        "time_to_threshold_s": float("nan"),
-        "threshold_throttle_pct": float("nan"),
-        "soaring_fraction": float(np.sum(weights * soaring)),
-        "soaring_onsets": len(stretches),
-        "new_spots": new_spots(log, stretches, min_step_m),
-        "mean_cost": float(np.sum(weights * log["cost"])),
-        "crashed": int(termination is not None),
-        "termination": termination or "",
-        "mean_equilibrium_distance_m": float(np.nanmean(dist)) if len(dist) else float("nan"),
-        "final_equilibrium_distance_m": float(dist[-1]) if len(dist) else float("nan"),
-        "final_x_from_edge_m": float("nan"),
-        "final_z_above_edge_m": float("nan"),
-        "jet_speed_start": float(log["jet_speed"][0]) if len(t) else float("nan"),
-        "slope_deg_start": float(log["slope_deg"][0]) if len(t) else float("nan"),
-    }
-    # A decision the flight ended in does not count: its mean is of a wreck's last seconds.
-    flown = np.ones(len(t), bool)
-    if termination is not None and len(t):
-        flown[-1] = False
-    if len(t):
-        from aosoar_env import physics
-
-        x_top, z_top = physics.ramp_top_edge(float(log["slope_deg"][-1]), config)
-        m["final_x_from_edge_m"] = float(log["x"][-1] - x_top)
-        m["final_z_above_edge_m"] = float(log["z"][-1] - z_top)
-    zero = np.flatnonzero(soaring & flown)
-    if len(zero):
-        m["time_to_zero_throttle_s"] = float(t[zero[0]])
-    under = np.flatnonzero(np.asarray(log["cost"]) < threshold)
-    if len(under):
-        m["time_to_threshold_s"] = float(t[under[0]])
-        m["threshold_throttle_pct"] = float(throttle[under[0]])
-    if start_soar is not None:
-        # The stretch begins where the decision before it ended.
-        m["time_to_soaring_s"] = float(t[start_soar] - dt[start_soar])
-        part = slice(start_soar, None)
-        m["soaring_throttle_pct"] = float(np.sum(dt[part] * throttle[part]) / np.sum(dt[part]))
-        m["soaring_motor_throttle_pct"] = float(np.sum(dt[part] * motor[part]) / np.sum(dt[part]))
-    return m
-
-
 _WORKER_CACHE: dict = {}
 
 
@@ -358,236 +173,6 @@ def _init_worker() -> None:
         pass
 
 
-def summarize(rows: list[dict]) -> str:
-    """A markdown table: per policy and task, mean and standard deviation over the seeds."""
-
-    def ms(values, fmt="{:.2f}"):
-        v = np.array([x for x in values if np.isfinite(x)], dtype=float)
-        if len(v) == 0:
-            return "-"
-        if len(v) == 1:
-            return fmt.format(v[0])
-        return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
-
-    lines = [
-        "| policy | task | seeds | mean throttle % | throttle % while soaring, commanded / motor"
-        " (seeds) | time to zero throttle s, median (seeds) | time to"
-        " soaring s (soared/seeds) | time to cost < threshold s (throttle there %; seeds)"
-        " | soaring fraction"
-        " | mean cost | crashes | distance to equilibrium in the region m |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    keys = sorted(
-        {(r["policy"], r["task"]) for r in rows},
-        key=lambda k: (
-            TASKS.index(k[1]) if k[1] in TASKS else 99,
-            POLICIES.index(k[0]) if k[0] in POLICIES else 99,
-        ),
-    )
-    for policy, task in keys:
-        rs = [r for r in rows if r["policy"] == policy and r["task"] == task]
-        soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
-
-        def col(key, fmt="{:.2f}", rs=rs):
-            return ms([r[key] for r in rs], fmt)
-
-        def median(key, rs=rs):
-            v = [r[key] for r in rs if np.isfinite(r[key])]
-            return f"{np.median(v):.0f}" if v else "-"
-
-        def of_seeds(key, rs=rs):
-            # How many seeds a cell that exists only for some averages.
-            return f"{sum(np.isfinite(r[key]) for r in rs)}/{len(rs)}"
-
-        reached = of_seeds("time_to_threshold_s")
-        cells = [
-            policy,
-            task,
-            str(len(rs)),
-            col("mean_throttle_pct"),
-            f"{col('soaring_throttle_pct')} / {col('soaring_motor_throttle_pct')}"
-            f" ({of_seeds('soaring_throttle_pct')})",
-            f"{median('time_to_zero_throttle_s')} ({of_seeds('time_to_zero_throttle_s')})",
-            f"{col('time_to_soaring_s', '{:.0f}')} ({len(soared)}/{len(rs)})",
-            f"{col('time_to_threshold_s', '{:.0f}')} ({col('threshold_throttle_pct', '{:.1f}')};"
-            f" {reached})",
-            col("soaring_fraction"),
-            col("mean_cost", "{:.1f}"),
-            str(sum(r["crashed"] for r in rs)),
-            col("mean_equilibrium_distance_m"),
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def write_figures(log: dict, out: str, stem: str, config: str | None = None) -> list[str]:
-    """The paper-style figures of one episode (time series; track over the excess-updraft map)
-    in the tunnel of ``config``."""
-    from aosoar_env import plots
-
-    return [
-        plots.time_series(log, os.path.join(out, f"{stem}_time_series.png"), config=config),
-        plots.track_map(log, os.path.join(out, f"{stem}_track.png"), config=config),
-    ]
-
-
-def checks(rows: list[dict]) -> list[tuple[str, str, bool | None]]:
-    """The reproduction's targets, evaluated on the rows: (what, measured, met). None: not run,
-    or reported without a target."""
-    out = []
-
-    def of(policy, task):
-        return [r for r in rows if r["policy"] == policy and r["task"] == task]
-
-    # The reference variant's rows are evaluated too, when it was run.
-    searches = (("aosearch", "AOSearch", ""), ("aosearch_ref", "AOSearch's reference variant",
-                                               "aosearch_ref, "))  # fmt: skip
-    for policy, name, prefix in searches:
-        for task in ("wind_sweep", "slope_sweep"):
-            rs = of(policy, task)
-            if not rs:
-                if policy == "aosearch":
-                    out.append((f"{name} on {task}", "not run", None))
-                continue
-            at = prefix + task
-            soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
-            out.append(
-                (f"{name} reaches zero-throttle soaring on {task}",
-                 f"{len(soared)}/{len(rs)} seeds", len(soared) == len(rs))
-            )  # fmt: skip
-            thr = [r["soaring_throttle_pct"] for r in soared]
-            motor = [r["soaring_motor_throttle_pct"] for r in soared]
-            out.append(
-                (f"{at}: mean throttle while soaring <= 1 %, commanded and motor (paper 0.25 %)",
-                 f"commanded mean {np.mean(thr):.2f} % (worst seed {np.max(thr):.2f} %), motor "
-                 f"mean {np.mean(motor):.2f} % (worst {np.max(motor):.2f} %; seeds that soared)"
-                 if thr else "-",
-                 bool(thr) and max(np.max(thr), np.max(motor)) <= 1.0)
-            )  # fmt: skip
-            # Median over all seeds, a seed that never got there counting as never (inf).
-            tz = [r["time_to_zero_throttle_s"] for r in rs]
-            med = float(np.median([x if np.isfinite(x) else np.inf for x in tz]))
-            out.append(
-                (f"{at}: median time to zero throttle (first decision with motor throttle < 1 %) "
-                 f"<= 370 s (paper {185 if task == 'wind_sweep' else 132} s)",
-                 f"median {med:.0f} s ({sum(np.isfinite(x) for x in tz)}/{len(rs)} seeds)",
-                 med <= 370.0)
-            )  # fmt: skip
-            again = sum(r["new_spots"] >= 1 for r in rs)
-            out.append(
-                (f"{at}: searches again and soars at a new spot after the conditions change "
-                 f"(>= 0.05 m from the last spot; target >= half the seeds on wind_sweep)",
-                 f"{again}/{len(rs)} seeds",
-                 2 * again >= len(rs) if task == "wind_sweep" else None)
-            )  # fmt: skip
-            crashes = sum(r["crashed"] for r in rs)
-            out.append((f"{at}: no crashes", f"{crashes} crashes in {len(rs)} seeds", crashes == 0))
-    base = of("aosearch", "default")
-    for agent in ("ppo", "sac"):
-        rs = of(agent, "default")
-        if not (rs and base):
-            continue
-        a_cost, b_cost = (
-            np.mean([r["mean_cost"] for r in rs]),
-            np.mean([r["mean_cost"] for r in base]),
-        )
-
-        def tts(rows_):
-            # Median over all seeds, a seed that never soared counting as never (inf).
-            v = [r["time_to_soaring_s"] for r in rows_]
-            return float(np.median([x if np.isfinite(x) else np.inf for x in v]))
-
-        out.append(
-            (f"{agent} beats AOSearch on default (lower mean cost, earlier soaring)",
-             f"cost {a_cost:.1f} vs {b_cost:.1f}; median time to soaring {tts(rs):.0f} vs "
-             f"{tts(base):.0f} s", bool(a_cost < b_cost and tts(rs) < tts(base)))
-        )  # fmt: skip
-    return out
-
-
-def _versions() -> str:
-    """The versions of the libraries a benchmark's numbers depend on."""
-    import importlib.metadata as md
-    import platform
-
-    names = ("numpy", "gymnasium", "stable-baselines3", "torch")
-    return ", ".join(
-        [f"Python {platform.python_version()}"] + [f"{n} {md.version(n)}" for n in names]
-    )
-
-
-def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
-    """docs/benchmark.md: the command, the table, the targets, the figures (copied beside it)."""
-    import datetime
-    import shutil
-
-    img = os.path.join(os.path.dirname(path), "img", "benchmark")
-    os.makedirs(img, exist_ok=True)
-    figures = sorted(f for f in os.listdir(out) if f.endswith(".png"))
-    for f in figures:
-        shutil.copy(os.path.join(out, f), os.path.join(img, f))
-    lines = [
-        "# Benchmark: AOSearch against learned agents",
-        "",
-        "Generated by the benchmark itself (`baselines/benchmark.py`, `--doc`): do not edit.",
-        f"Command: `{command}` ({datetime.date.today().isoformat()}). Metrics are defined in the",
-        "module's docstring; each row is the mean ± standard deviation over the seeds. Seeds",
-        "1000 and up are held out: training (`baselines/train.py`) starts its envs on seeds 0-7",
-        "and draws the later episodes' seeds from those. How AOSearch behaves in this tunnel, and",
-        "why: [aosearch.md](aosearch.md). The same policies in the CFD field and in the model",
-        "under the same conditions, and trained in one and flown in the other:",
-        "[sim-to-sim.md](sim-to-sim.md).",
-        "",
-        f"Libraries: {_versions()}. The learned policies' flights depend on these libraries'",
-        "arithmetic in its last bits, which a flight in turbulence amplifies: between two installs",
-        "of them, the env unchanged, their rows moved by up to a few hundredths (0.03 % throttle,",
-        "0.3 in cost); AOSearch's, hold's and random's rows stayed the same to the last digit.",
-        "",
-        summarize(rows),
-        "## The issue's targets, evaluated on these rows",
-        "",
-        "| target | measured | met |",
-        "| --- | --- | --- |",
-    ]
-    for what, measured, met in checks(rows):
-        lines.append(
-            f"| {what} | {measured} | {'-' if met is None else ('yes' if met else 'no')} |"
-        )
-    lines += ["", f"## Figures (seed {figure_seed})", ""]
-    for f in figures:
-        lines += [f"![{f}](img/benchmark/{f})", ""]
-    with open(path, "w") as fh:
-        fh.write("\n".join(lines))
-    return path
-
-
-def check_jobs(policies, tasks, config: str | None = None) -> None:
-    """An unknown policy or task, or a bad configuration folder, raises ``ValueError`` before
-    any episode is flown."""
-    from .policies import TRAINED
-
-    for p in policies:
-        kept = os.path.isfile(os.path.join(TRAINED, f"{p}.zip"))
-        if p not in POLICIES and not p.endswith(".zip") and not kept:
-            raise ValueError(
-                f"policy: {p!r} is not one of {', '.join(POLICIES)}, a model kept in"
-                f" {TRAINED} (by its name, e.g. sac_cfd_21) or a .zip"
-            )
-    if config is not None:
-        from aosoar_env import physics
-
-        physics.check_config(config)
-    from .aosearch import AOSearchConfig
-
-    AOSearchConfig.for_folder(config)  # the folder's aosearch.toml, checked
-    from aosoar_env import _core
-
-    for t in tasks:
-        # Makes the task's env core: an unknown name lists the known ones, and the task's own
-        # checks (ticks, standby starts) run here rather than in a worker.
-        _core.EnvCore(t, True, None, None, config)
-
-
 def run(
     policies=POLICIES,
     tasks=TASKS,
@@ -598,8 +183,25 @@ def run(
     progress: bool = True,
     config: str | os.PathLike | None = None,
 ) -> list[dict]:
-    """Run every (policy, task, seed) in the configuration folder ``config`` (default the
-    built-in ``configs/``); write results.csv, summary.md and figures into ``out``."""
+    """Run every (policy, task, seed); write results.csv, summary.md and the figures.
+
+    Args:
+        policies: policy specs (:func:`check_jobs`).
+        tasks: task names or ``.toml`` paths.
+        seeds: the episodes' seeds.
+        out: the folder to write into (made if missing).
+        jobs: episodes flown in parallel, in processes (1: in this one).
+        figure_seed: the seed whose episodes get figures (None: the first).
+        progress: show a progress bar, and the time taken.
+        config: the configuration folder (None: the built-in ``configs/``).
+
+    Returns:
+        The rows of results.csv, one per episode, sorted by task, policy and seed: ``policy``,
+        ``task``, ``seed`` and :func:`episode_metrics`.
+
+    Raises:
+        ValueError: as :func:`check_jobs`, before any episode is flown.
+    """
     from tqdm import tqdm
 
     config = None if config is None else os.fspath(config)
@@ -639,6 +241,16 @@ def run(
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m aosoar_baselines.benchmark") -> int:
+    """The command line: run the benchmark, print its summary and the targets and, with
+    ``--doc``, write the report.
+
+    Args:
+        argv: the arguments (None: ``sys.argv[1:]``).
+        prog: the program's name in the usage (``aosoar bench --policies`` passes its own).
+
+    Returns:
+        The exit status, 0; bad arguments exit with argparse's 2.
+    """
     parser = argparse.ArgumentParser(
         prog=prog,
         description=__doc__,
