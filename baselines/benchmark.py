@@ -119,8 +119,8 @@ def fly_episode(
             (``predict`` as SB3's).
         task: a task name or ``.toml`` path.
         seed: the episode's seed, and the policy's.
-        policy_cache: where ``ppo`` and ``sac`` are kept once made, to be reused (None: made
-            for this episode).
+        policy_cache: where ``ppo`` and ``sac`` are kept once made for a task and
+            configuration, to be reused (None: made for this episode).
         config: the configuration folder (None: the built-in one).
 
     Returns:
@@ -139,7 +139,13 @@ def fly_episode(
     if not isinstance(policy, str):
         agent = policy
     elif policy in ("ppo", "sac") and policy_cache is not None:
-        agent = policy_cache.setdefault(policy, make_policy(policy, env, seed=seed))
+        # A trained model is fitted to the env it is made for (the time left it sees is clipped
+        # to its training horizon): one per task and configuration, whichever episode a worker
+        # flies first.
+        key = (policy, os.fspath(task), config)
+        if key not in policy_cache:
+            policy_cache[key] = make_policy(policy, env, seed=seed)
+        agent = policy_cache[key]
     else:
         agent = make_policy(policy, env, seed=seed)
     first, done = True, False
