@@ -34,13 +34,25 @@ def wls_alloc(
     u_init=None,
     max_iter: int = 100,
 ) -> tuple[np.ndarray, dict]:
-    """Minimise ``||Wu (u - u_pref)||^2 + gamma ||Wv (G u - v)||^2`` s.t. ``u_min <= u <= u_max``.
+    """Minimise ``||Wu (u - u_pref)||^2 + gamma ||Wv (G u - v)||^2`` s.t. ``u_min <= u <= u_max``
+    (weighted-least-squares control allocation, Haerkegard's active-set method).
 
-    ``G`` is ``(n_v, n_u)`` (at most 8 x 8); ``Wv`` and ``Wu`` are the diagonals of the weighting
-    matrices (default ones); ``u_pref`` defaults to zeros. ``u_init`` warm-starts the active set.
-    Returns ``(u, info)`` with ``info`` = ``{"iterations", "converged", "cost", "saturation"}``,
-    saturation per input one of ``"free"``, ``"lower"``, ``"upper"``. Bad input (shapes, NaN,
-    ``u_min > u_max``, non-positive weights or gamma) raises ``ValueError``.
+    Args:
+        G: The control effectiveness, ``(n_v, n_u)`` (at most 8 x 8).
+        v: The wanted pseudo-control, ``(n_v,)``.
+        u_min, u_max: The inputs' bounds, ``(n_u,)``.
+        Wv, Wu: The diagonals of the weighting matrices (None: ones).
+        u_pref: The preferred inputs (None: zeros).
+        gamma: The weight of the pseudo-control error against the inputs' (> 0).
+        u_init: A warm start of the active set (None: the box's midpoint).
+        max_iter: The most active-set iterations.
+
+    Returns:
+        ``(u, info)``: the inputs, and ``{"iterations", "converged", "cost", "saturation"}``,
+        saturation per input one of ``"free"``, ``"lower"``, ``"upper"``.
+
+    Raises:
+        ValueError: Bad input (shapes, NaN, ``u_min > u_max``, non-positive weights or gamma).
     """
     g = np.array(G, dtype=np.float64, order="C", ndmin=2)
     if g.ndim != 2:

@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     paths = dict(flight["paths"])
     paths["glide_polar"] = plots.glide_polar(os.path.join(args.out, "glide_polar.png"))
     paths["excess_updraft_map"] = plots.excess_updraft_map(
-        os.path.join(args.out, "excess_updraft_map.png"), wind_speed=8.5, slope_deg=23.2
+        os.path.join(args.out, "excess_updraft_map.png"), jet_speed_mps=8.5, slope_deg=23.2
     )
     for name, path in paths.items():
         print(f"wrote {path}  ({name})")

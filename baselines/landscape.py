@@ -43,7 +43,7 @@ def landscape(
                 r = physics.fly(
                     [x_top + d, 0.0, z_top + h],
                     seconds,
-                    wind_speed=wind_speed,
+                    jet_speed_mps=wind_speed,
                     slope_deg=slope_deg,
                     seed=seed,
                     every=10,
@@ -161,7 +161,7 @@ def plot(dx, dz, throttle, cost, ends, wind_speed, slope_deg, path, config=None)
         ms=5,
         label="flight ended (crash / left the jet)",
     )
-    eq = physics.soaring_equilibria(wind_speed=wind_speed, slope_deg=slope_deg, config=config)
+    eq = physics.soaring_equilibria(jet_speed_mps=wind_speed, slope_deg=slope_deg, config=config)
     x_top, z_top = physics.ramp_top_edge(slope_deg, config)
     s = eq.stable.astype(bool)
     ax.plot(eq.x[s] - x_top, eq.z[s] - z_top, "k.", ms=2, label="zero-throttle equilibria")

@@ -26,7 +26,7 @@ def _equilibria(
     from aosoar_env import physics
 
     eq = physics.soaring_equilibria(
-        wind_speed=jet_speed, slope_deg=slope_deg, config=config, task=task
+        jet_speed_mps=jet_speed, slope_deg=slope_deg, config=config, task=task
     )
     keep = eq.stable.astype(bool)
     if region_from_edge is not None:
