@@ -12,6 +12,7 @@ pub mod error;
 pub mod observation;
 pub mod state;
 pub mod task;
+pub mod wind_argument;
 
 pub use aosoar_flight::{CostGains, CostTerms, Flight, FlightError, Sample, Schedule, Setup};
 pub use context::{Context, WindChoice};

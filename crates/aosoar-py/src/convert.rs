@@ -3,12 +3,11 @@
 
 use crate::errors::{self, value_error};
 use aosoar_env::WindChoice;
-use aosoar_wind::spec::FieldData;
-use aosoar_wind::{FieldSpec, Grid, PlacementSpec, WindSpec};
+use aosoar_env::wind_argument::{ArgValue, wind_choice};
 use numpy::ndarray::ArrayD;
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -17,142 +16,46 @@ pub fn context(config: Option<PathBuf>) -> PyResult<Arc<aosoar_env::Context>> {
     aosoar_env::Context::get(config).map_err(value_error)
 }
 
-/// A `wind` argument: None (the task's), `"model"`, a path to a TOML file with a `wind` (its
-/// folder comes first for relative paths), or a dict `{"fields": [...], "placement": ...}` whose
-/// fields have a `"path"` or the arrays `"x"`, `"z"`, `"u"`, `"w"`, and `"slope_deg"`,
-/// `"jet_speed_mps"`.
+/// A Python value as the `wind` argument reads it (`aosoar_env::wind_argument`).
+struct PyArg<'py>(Bound<'py, PyAny>);
+
+impl ArgValue for PyArg<'_> {
+    fn as_path(&self) -> Option<PathBuf> {
+        self.0.extract().ok()
+    }
+    fn as_number(&self) -> Option<f64> {
+        self.0.extract().ok()
+    }
+    fn as_text(&self) -> Option<String> {
+        self.0.extract().ok()
+    }
+    fn as_float_array(&self) -> Option<Vec<f64>> {
+        let a: PyReadonlyArrayDyn<'_, f64> = self.0.extract().ok()?;
+        Some(a.as_array().iter().copied().collect())
+    }
+    fn as_list(&self) -> Option<Vec<Self>> {
+        let list = self.0.cast::<PyList>().ok()?;
+        Some(list.iter().map(PyArg).collect())
+    }
+    fn as_map(&self) -> Option<Vec<(String, Self)>> {
+        let d = self.0.cast::<PyDict>().ok()?;
+        let key = |k: &Bound<'_, PyAny>| k.str().map_or_else(|_| String::new(), |s| s.to_string());
+        Some(d.iter().map(|(k, v)| (key(&k), PyArg(v))).collect())
+    }
+    fn item(&self, key: &str) -> Option<Self> {
+        self.0.get_item(key).ok().map(PyArg)
+    }
+}
+
+/// A `wind` argument: None (the task's), `"model"`, a path to a TOML file with a `wind`, or a
+/// dict of fields (`aosoar_env::wind_argument`).
 pub fn wind_argument(wind: Option<&Bound<'_, PyAny>>) -> PyResult<Option<WindChoice>> {
-    use pyo3::types::PyList;
-    let Some(w) = wind.filter(|w| !w.is_none()) else {
-        return Ok(None);
-    };
-    let bad = |key: &str, message: String| {
-        errors::config_error_as::<errors::ConfigError>(&aosoar_config::ConfigError::new(
-            key, message,
-        ))
-    };
-    if let Ok(path) = w.extract::<PathBuf>() {
-        return aosoar_env::context::wind_from_path(&path)
+    match wind.filter(|w| !w.is_none()) {
+        None => Ok(None),
+        Some(w) => wind_choice(&PyArg(w.clone()))
             .map(Some)
-            .map_err(value_error);
+            .map_err(value_error),
     }
-    let d = w.cast::<PyDict>().map_err(|_| {
-        bad(
-            "wind",
-            "must be None, \"model\", a path to a TOML file with a `wind`, or a dict with \"fields\"".into(),
-        )
-    })?;
-    for k in d.keys() {
-        let k: String = k.extract()?;
-        if !["fields", "placement"].contains(&k.as_str()) {
-            return Err(bad(
-                &format!("wind.{k}"),
-                "unknown key; the keys are \"fields\" and \"placement\"".into(),
-            ));
-        }
-    }
-    let placement = match d.get_item("placement")? {
-        None => PlacementSpec::TopEdge,
-        Some(p) if p.extract::<String>().is_ok_and(|s| s == "top_edge") => PlacementSpec::TopEdge,
-        Some(p) => {
-            let get = |k: &str| -> PyResult<f64> {
-                p.get_item(k).and_then(|v| v.extract::<f64>()).map_err(|_| {
-                    bad(
-                        "wind.placement",
-                        "must be \"top_edge\" or {\"x_origin_m\": ..., \"z_origin_m\": ...}".into(),
-                    )
-                })
-            };
-            PlacementSpec::Origin {
-                x_origin_m: get("x_origin_m")?,
-                z_origin_m: get("z_origin_m")?,
-            }
-        }
-    };
-    let fields = d
-        .get_item("fields")?
-        .ok_or_else(|| bad("wind.fields", "missing".into()))?;
-    let fields = fields
-        .cast::<PyList>()
-        .map_err(|_| bad("wind.fields", "must be a list of dicts".into()))?;
-    let mut out = vec![];
-    for (i, f) in fields.iter().enumerate() {
-        let key = format!("wind.fields[{i}]");
-        let f = f
-            .cast::<PyDict>()
-            .map_err(|_| bad(&key, "must be a dict".into()))?;
-        let number = |k: &str| -> PyResult<f64> {
-            f.get_item(k)?
-                .ok_or_else(|| bad(&format!("{key}.{k}"), "missing".into()))?
-                .extract::<f64>()
-                .map_err(|_| bad(&format!("{key}.{k}"), "must be a number".into()))
-        };
-        let array = |k: &str| -> PyResult<Vec<f64>> {
-            let a = f.get_item(k)?.ok_or_else(|| {
-                bad(
-                    &format!("{key}.{k}"),
-                    "missing (give \"path\" or the arrays x, z, u, w)".into(),
-                )
-            })?;
-            let a: PyReadonlyArrayDyn<'_, f64> = a
-                .extract()
-                .map_err(|_| bad(&format!("{key}.{k}"), "must be a float64 array".into()))?;
-            Ok(a.as_array().iter().copied().collect())
-        };
-        let allowed = [
-            "path",
-            "x",
-            "z",
-            "u",
-            "w",
-            "slope_deg",
-            "jet_speed_mps",
-            "name",
-        ];
-        for k in f.keys() {
-            let k: String = k.extract()?;
-            if !allowed.contains(&k.as_str()) {
-                return Err(bad(
-                    &format!("{key}.{k}"),
-                    format!("unknown key; the keys are {}", allowed.join(", ")),
-                ));
-            }
-        }
-        let data = match f.get_item("path")? {
-            Some(p) => FieldData::Path(
-                p.extract::<PathBuf>()
-                    .map_err(|_| bad(&format!("{key}.path"), "must be a path".into()))?,
-            ),
-            None => {
-                let name = match f.get_item("name")? {
-                    Some(n) => n.extract::<String>()?,
-                    None => format!("wind.fields[{i}] (arrays)"),
-                };
-                FieldData::Grid(Arc::new(
-                    Grid::from_arrays(
-                        &name,
-                        &array("x")?,
-                        &array("z")?,
-                        &array("u")?,
-                        &array("w")?,
-                    )
-                    .map_err(value_error)?,
-                ))
-            }
-        };
-        out.push(FieldSpec {
-            data,
-            slope_deg: number("slope_deg")?,
-            jet_speed_mps: number("jet_speed_mps")?,
-        });
-    }
-    Ok(Some((
-        WindSpec::Fields {
-            fields: out,
-            placement,
-        },
-        vec![],
-    )))
 }
 
 pub fn check_conditions(wind_speed: f64, slope_deg: f64) -> PyResult<()> {
