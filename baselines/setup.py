@@ -1,6 +1,7 @@
-"""The build's two steps that pyproject.toml cannot say: leave this file out of the package,
-and copy the baselines' built-in settings (``configs/aosearch.toml``, ``configs/train_<algo>.toml``
-of the repository, the folder above) into the wheel's ``aosoar_baselines/configs/``. An editable
+"""The build's steps that pyproject.toml cannot say: the version (the crates', from the
+repository's ``Cargo.toml``), leave this file out of the package, and copy the baselines'
+built-in settings (``configs/aosearch.toml``, ``configs/train_<algo>.toml`` of the repository,
+the folder above) into the wheel's ``aosoar_baselines/configs/``. An editable
 install reads them from the repository's ``configs/`` instead (``_configs.py``)."""
 
 import os
@@ -33,4 +34,16 @@ class BuildPy(build_py):
             self.copy_file(path, os.path.join(target, name))
 
 
-setup(cmdclass={"build_py": BuildPy})
+def cargo_version() -> str:
+    """The repository's version, the crates' and the env's (``Cargo.toml``'s
+    ``workspace.package.version``): the one source of it."""
+    import tomllib
+
+    path = os.path.join(HERE, os.pardir, "Cargo.toml")
+    if not os.path.isfile(path):
+        raise SystemExit(f"aosoar-baselines: {path} is missing (build from the checkout)")
+    with open(path, "rb") as f:
+        return tomllib.load(f)["workspace"]["package"]["version"]
+
+
+setup(version=cargo_version(), cmdclass={"build_py": BuildPy})
