@@ -176,7 +176,25 @@ def single_spaces(action_mode: str, region_from_edge, bounds) -> tuple[spaces.Bo
 
 
 class AOSoarEnv(gym.Env):
-    """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility."""
+    """Autonomous orographic soaring in the simulated TU Delft Open Jet Facility.
+
+    Args:
+        task: A built-in task's name (``default``, ``wind_sweep``, ``slope_sweep``, ``no_ramp``,
+            ``cfd_21``, ``model_21``) or a task TOML file; a name is looked up in ``config``'s
+            ``tasks/`` first.
+        action_mode: ``"delta"`` (setpoint moves in units of the task's largest step) or
+            ``"absolute"`` (setpoints relative to the ramp's top edge, m).
+        turbulence: Dryden turbulence on (True) or the mean wind alone.
+        decision_period_s: The length of one decision, s (None: the task's).
+        horizon_s: The episode's length, s (None: the task's).
+        config: A configuration folder (a copy of ``configs/``; None: the built-in one).
+        render_mode: None, ``"human"`` or ``"rgb_array"``.
+        wind: The mean wind flown instead of the task's: ``"model"``, a TOML file with a
+            ``wind``, or a dict of gridded fields (``docs/wind.md``).
+
+    Raises:
+        ConfigError: A task, configuration or wind that cannot be used, naming its file and key.
+    """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 4}
     _spec = None

@@ -38,7 +38,19 @@ _SHARED = (
 
 
 class AOSoarSB3VecEnv(VecEnv):
-    """``num_envs`` copies of ``AOSoar-v0`` in one Rust batch, as an SB3 ``VecEnv``."""
+    """``num_envs`` copies of ``AOSoar-v0`` in one Rust batch, as an SB3 ``VecEnv`` (SB3's
+    same-step autoreset: a finished episode's last observation is in ``infos[i]
+    ["terminal_observation"]``).
+
+    Args:
+        num_envs: How many envs.
+        task, action_mode, turbulence, decision_period_s, horizon_s, config, wind: As for the
+            single env (:class:`aosoar_env.env.AOSoarEnv`), the same for every env.
+        threads: The threads stepping the batch (None: one per core).
+
+    Raises:
+        ConfigError: A task, configuration or wind that cannot be used.
+    """
 
     def __init__(
         self,

@@ -165,7 +165,19 @@ class NativeBatch:
 
 
 class AOSoarVectorEnv(VectorEnv):
-    """``num_envs`` copies of ``AOSoar-v0`` in one Rust batch."""
+    """``num_envs`` copies of ``AOSoar-v0`` in one Rust batch, stepped in Rust threads with the
+    GIL released (Gymnasium's next-step autoreset, as ``SyncVectorEnv`` over single envs).
+
+    Args:
+        num_envs: How many envs.
+        task, action_mode, turbulence, decision_period_s, horizon_s, config, wind: As for the
+            single env (:class:`aosoar_env.env.AOSoarEnv`), the same for every env.
+        threads: The threads stepping the batch (None: one per core).
+        render_mode: None (the vector env does not render).
+
+    Raises:
+        ConfigError: A task, configuration or wind that cannot be used.
+    """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
