@@ -26,6 +26,25 @@ def whole_number(value, name: str, minimum: int, maximum: int = 2**64 - 1) -> in
     return int(value)
 
 
+def flag(value, name: str) -> bool:
+    """``value`` if it is a bool (or numpy's), else AOSoarError: ``bool("no")`` is True."""
+    import numpy as np
+
+    if not isinstance(value, (bool, np.bool_)):
+        raise AOSoarError(f"{name}: {value!r} must be True or False")
+    return bool(value)
+
+
+def optional_number(value, name: str) -> float | None:
+    """``value`` as a float if it is a real number (None stays None), else AOSoarError: a string
+    such as ``"5"`` or a bool is refused, not converted."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise AOSoarError(f"{name}: {value!r} must be a number")
+    return float(value)
+
+
 def seed_value(seed, name: str = "seed", count: int = 1) -> int:
     """``seed`` as an int if it is an integer (Python or numpy) that seeds ``count`` envs
     ``seed + i`` within the core's unsigned 64-bit seeds, else ValueError (rather than wrapping

@@ -65,7 +65,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from ._args import config_folder, seed_value, wind_argument
+from ._args import config_folder, flag, optional_number, seed_value, wind_argument
 from .errors import AOSoarError, ConfigError, StateError
 
 #: Every entry of the observation, in order: (name, unit), as the Rust core writes them.
@@ -222,9 +222,9 @@ class AOSoarEnv(gym.Env):
         )  # fmt: skip
         self._core = _core.EnvCore(
             os.fspath(task),
-            bool(turbulence),
-            None if decision_period_s is None else float(decision_period_s),
-            None if horizon_s is None else float(horizon_s),
+            flag(turbulence, "turbulence"),
+            optional_number(decision_period_s, "decision_period_s"),
+            optional_number(horizon_s, "horizon_s"),
             config,
             wind,
         )

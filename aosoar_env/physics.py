@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._args import config_folder, whole_number, wind_argument
+from ._args import config_folder, flag, whole_number, wind_argument
 
 __all__ = [
     "Equilibria",
@@ -364,7 +364,7 @@ def fly(
         _jet_speed(jet_speed_mps, wind_speed, "fly"),
         float(slope_deg),
         whole_number(seed, "seed", 0),
-        bool(turbulence),
+        flag(turbulence, "turbulence"),
         whole_number(every, "every", 1),
         None if start is None else _point(start, "start"),
         _config(config),

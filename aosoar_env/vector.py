@@ -20,7 +20,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from ._args import config_folder, seed_value, whole_number, wind_argument
+from ._args import (
+    config_folder,
+    flag,
+    optional_number,
+    seed_value,
+    whole_number,
+    wind_argument,
+)
 from .env import OBSERVATION_NAMES, check_modes, core_options, single_spaces
 from .errors import AOSoarError, StateError
 
@@ -73,11 +80,11 @@ class NativeBatch:
         num_envs = whole_number(num_envs, "num_envs", 1)
         threads = None if threads is None else whole_number(threads, "threads", 1)
         config = config_folder(config)
-        decision_period_s = None if decision_period_s is None else float(decision_period_s)
-        horizon_s = None if horizon_s is None else float(horizon_s)
+        decision_period_s = optional_number(decision_period_s, "decision_period_s")
+        horizon_s = optional_number(horizon_s, "horizon_s")
         wind = wind_argument(wind)
         self.core = _core.VecEnvCore(
-            os.fspath(task), num_envs, action_mode, bool(turbulence),
+            os.fspath(task), num_envs, action_mode, flag(turbulence, "turbulence"),
             decision_period_s, horizon_s, threads, config, autoreset=autoreset, wind=wind,
         )  # fmt: skip
         single = _core.EnvCore(

@@ -13,7 +13,7 @@ pub use geometry::{SLOPE_RANGE_DEG, TunnelGeometry};
 
 use serde::de::DeserializeOwned;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A configuration value that cannot be used, with where it came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -128,15 +128,38 @@ pub fn check_positive(key: &str, value: f64, max: f64) -> Result<(), ConfigError
 /// Parse a TOML document into `T`; an error names `origin` (a file name or `"<string>"`) and the key.
 pub fn from_toml_str<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| {
-        let key = e
-            .span()
-            .map(|s| {
-                // Name the key the parser stopped on: the text of the offending line up to '='.
-                let start = text[..s.start].rfind('\n').map_or(0, |i| i + 1);
-                let line = &text[start..text[start..].find('\n').map_or(text.len(), |i| start + i)];
-                line.split('=').next().unwrap_or("").trim().to_string()
-            })
-            .unwrap_or_default();
+        let line = e.span().map(|s| {
+            let start = text[..s.start].rfind('\n').map_or(0, |i| i + 1);
+            text[start..text[start..].find('\n').map_or(text.len(), |i| start + i)].trim()
+        });
+        // A missing key is reported on the table that lacks it (the whole file for the top
+        // level): name the key itself, under that table's header if the span starts on one.
+        let missing = e
+            .message()
+            .split_once("missing field `")
+            .and_then(|(_, rest)| rest.split_once('`'))
+            .map(|(field, _)| field.to_string());
+        // The top level's span is empty, at the file's start.
+        let whole_file = e.span().is_some_and(|s| s.start == 0 && s.end == 0);
+        let header = line
+            .filter(|l| !whole_file && l.starts_with('[') && !l.starts_with("[["))
+            .map(|l| {
+                l.trim_start_matches('[')
+                    .split(']')
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+            });
+        let key = match (missing, header) {
+            (Some(field), Some(table)) if !table.is_empty() => format!("{table}.{field}"),
+            (Some(field), _) => field,
+            // Else the key the parser stopped on: the offending line up to '=' (none on a
+            // comment or a blank line).
+            (None, _) => line
+                .filter(|l| !l.starts_with('#'))
+                .map(|l| l.split('=').next().unwrap_or("").trim().to_string())
+                .unwrap_or_default(),
+        };
         ConfigError {
             file: Some(origin.to_string()),
             key,
@@ -164,6 +187,28 @@ pub const CONFIG_FILES: [&str; 6] = [
     "observation.toml",
 ];
 
+/// The file `name` of a configuration folder: None if the folder has no entry of that name (the
+/// built-in file stands in), the path if it is a file (or a symbolic link to one). An entry that
+/// is there but is no file (a folder, a dangling link, a loop of links) is an error: falling back
+/// to the built-in file would fly it without a word.
+pub fn file_in(dir: &Path, name: &str) -> Result<Option<PathBuf>, ConfigError> {
+    let path = dir.join(name);
+    let refuse = |why: String| Err(ConfigError::new("", why).in_file(&path));
+    match std::fs::symlink_metadata(&path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => refuse(format!("cannot read it: {e}")),
+        Ok(link) => match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => Ok(Some(path)),
+            Ok(m) if m.is_dir() => refuse("is a folder, not a file".into()),
+            Ok(_) => refuse("is not a regular file".into()),
+            Err(e) if link.file_type().is_symlink() => {
+                refuse(format!("is a symbolic link that leads to no file ({e})"))
+            }
+            Err(e) => refuse(format!("cannot read it: {e}")),
+        },
+    }
+}
+
 /// The built-in `configs/tunnel.toml` (compiled in: the one copy of the defaults).
 pub const BUILTIN_TUNNEL_TOML: &str = include_str!("../../../configs/tunnel.toml");
 
@@ -187,6 +232,64 @@ pub fn cfd_dir() -> std::path::PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Doc {
+        name: String,
+        cost: Cost,
+    }
+    #[derive(Debug, serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Cost {
+        k1: f64,
+    }
+
+    /// A config file that is there but is no file is refused, not replaced by the built-in one.
+    #[cfg(unix)]
+    #[test]
+    fn an_entry_that_is_no_file_is_refused() {
+        let dir = std::env::temp_dir().join(format!("aosoar-file-in-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("wind.toml")).unwrap();
+        std::fs::write(dir.join("tunnel.toml"), "").unwrap();
+        std::os::unix::fs::symlink(dir.join("nowhere.toml"), dir.join("aircraft.toml")).unwrap();
+        std::os::unix::fs::symlink(dir.join("b.toml"), dir.join("a.toml")).unwrap();
+        std::os::unix::fs::symlink(dir.join("a.toml"), dir.join("b.toml")).unwrap();
+        assert_eq!(file_in(&dir, "simulation.toml").unwrap(), None);
+        assert_eq!(
+            file_in(&dir, "tunnel.toml").unwrap(),
+            Some(dir.join("tunnel.toml"))
+        );
+        for (name, why) in [
+            ("wind.toml", "folder"),
+            ("aircraft.toml", "symbolic link"),
+            ("a.toml", "symbolic link"),
+        ] {
+            let e = file_in(&dir, name).unwrap_err();
+            assert!(e.to_string().contains(why), "{e}");
+            assert!(e.file.as_deref().is_some_and(|f| f.ends_with(name)), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A missing key is named, under its table, not as the file's first line.
+    #[test]
+    fn a_missing_key_is_named_with_its_table() {
+        let e =
+            from_toml_str::<Doc>("# a comment first\n[cost]\nk1 = 1.0\n", "t.toml").unwrap_err();
+        assert_eq!(e.key, "name", "{e}");
+        let e = from_toml_str::<Doc>("[cost]\nk1 = 1.0\n", "t.toml").unwrap_err();
+        assert_eq!(e.key, "name", "{e}");
+        let e =
+            from_toml_str::<Doc>("# c\nname = \"x\"\n[cost]\nk2 = 1.0\n", "t.toml").unwrap_err();
+        assert!(
+            e.key == "cost.k2" || e.key == "cost.k1" || e.key == "k2",
+            "{e}"
+        );
+        let e = from_toml_str::<Doc>("# c\nname = \"x\"\n\n[cost]\n", "t.toml").unwrap_err();
+        assert_eq!(e.key, "cost.k1", "{e}");
+    }
 
     #[test]
     fn range_error_names_key_and_range() {

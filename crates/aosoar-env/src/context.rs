@@ -20,6 +20,8 @@ use std::time::SystemTime;
 /// up in first.
 pub type WindChoice = (WindSpec, Vec<PathBuf>);
 
+type CsvKey = (PathBuf, Option<(SystemTime, u64)>, u64, u64);
+
 /// Configuration, wind source and glide polar for one configuration folder (None = built in).
 pub struct Context {
     pub config: Arc<PlantConfig>,
@@ -31,8 +33,8 @@ pub struct Context {
     pub polar: GlidePolar,
     /// The configuration folder, if any: its `tasks/` come before the built-in tasks.
     pub config_dir: Option<PathBuf>,
-    /// CSV fields of physics queries, by path, reference jet speed and slope.
-    gridded: Mutex<HashMap<(PathBuf, u64, u64), WindSource>>,
+    /// CSV fields of physics queries, by path, file version, reference jet speed and slope.
+    gridded: Mutex<HashMap<CsvKey, WindSource>>,
     /// Tasks' gridded winds, by [`WindSpec::cache_key`].
     winds: Mutex<HashMap<String, WindSource>>,
     /// The tasks' starting conditions whose standbys were found, with the wind they were found in:
@@ -82,9 +84,12 @@ impl Context {
             Some(dir) => PlantConfig::load_folder(dir),
         };
         let config = Arc::new(config?);
-        let controller = match config_dir.as_ref().map(|d| d.join("controller.toml")) {
-            Some(path) if path.exists() => ControllerConfig::load(&path)?,
-            _ => ControllerConfig::default_config(),
+        let controller = match &config_dir {
+            Some(dir) => match aosoar_config::file_in(dir, "controller.toml")? {
+                Some(path) => ControllerConfig::load(&path)?,
+                None => ControllerConfig::default_config(),
+            },
+            None => ControllerConfig::default_config(),
         };
         aosoar_flight::flight::check_timing(&config, &controller)?;
         let model = config.builtin_model()?;
@@ -132,7 +137,12 @@ impl Context {
                 ))
             })?,
         };
-        let key = (path.clone(), reference.to_bits(), slope_deg.to_bits());
+        let key = (
+            path.clone(),
+            aosoar_wind::spec::file_stamp(&path),
+            reference.to_bits(),
+            slope_deg.to_bits(),
+        );
         if let Some(w) = self.gridded.lock().expect("gridded cache").get(&key) {
             return Ok(w.clone());
         }

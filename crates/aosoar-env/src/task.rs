@@ -200,22 +200,21 @@ impl Task {
     /// among the built-ins.
     pub fn load_in(name_or_path: &str, config_dir: Option<&Path>) -> Result<Self, ConfigError> {
         let bare = !name_or_path.contains(['/', '\\', '.']);
-        let mut task = match config_dir.filter(|_| bare) {
-            Some(dir)
-                if dir
-                    .join("tasks")
-                    .join(format!("{name_or_path}.toml"))
-                    .is_file() =>
-            {
-                let path = dir.join("tasks").join(format!("{name_or_path}.toml"));
-                Self::load(&path.display().to_string())?
+        let in_folder = match config_dir.filter(|_| bare) {
+            Some(dir) => {
+                aosoar_config::file_in(&dir.join("tasks"), &format!("{name_or_path}.toml"))?
             }
-            _ => Self::load(name_or_path)?,
+            None => None,
         };
-        if let Some(path) = config_dir
-            .map(|d| d.join("observation.toml"))
-            .filter(|p| task.observation.is_none() && p.is_file())
-        {
+        let mut task = match in_folder {
+            Some(path) => Self::load(&path.display().to_string())?,
+            None => Self::load(name_or_path)?,
+        };
+        let observation = match config_dir.filter(|_| task.observation.is_none()) {
+            Some(dir) => aosoar_config::file_in(dir, "observation.toml")?,
+            None => None,
+        };
+        if let Some(path) = observation {
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 ConfigError::new("", format!("cannot read the file: {e}")).in_file(&path)
             })?;

@@ -14,9 +14,9 @@ fn main() {
     let (jet, slope, dx, dz, secs) = (a[0], a[1], a[2], a[3], a[4]);
     let turb = a.get(5).copied().unwrap_or(1.0) > 0.5;
     let plant = Arc::new(match std::env::var_os("AOSOAR_CONFIG_DIR") {
-        Some(d) => PlantConfig::load(&aosoar_plant::ConfigPaths::from_dir(std::path::Path::new(
-            &d,
-        )))
+        Some(d) => PlantConfig::load(
+            &aosoar_plant::ConfigPaths::from_dir(std::path::Path::new(&d)).unwrap(),
+        )
         .unwrap(),
         None => PlantConfig::default_config(),
     });

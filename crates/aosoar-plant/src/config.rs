@@ -169,18 +169,16 @@ pub struct ConfigPaths {
 
 impl ConfigPaths {
     /// All four files from one folder (`aircraft.toml`, `tunnel.toml`, `wind.toml`,
-    /// `simulation.toml`); a file missing from the folder falls back to the default.
-    pub fn from_dir(dir: &Path) -> Self {
-        let pick = |name: &str| {
-            let p = dir.join(name);
-            p.exists().then_some(p)
-        };
-        Self {
-            aircraft: pick("aircraft.toml"),
-            tunnel: pick("tunnel.toml"),
-            wind: pick("wind.toml"),
-            simulation: pick("simulation.toml"),
-        }
+    /// `simulation.toml`); a file missing from the folder falls back to the default, an entry
+    /// that is no file is refused ([`aosoar_config::file_in`]).
+    pub fn from_dir(dir: &Path) -> Result<Self, ConfigError> {
+        let pick = |name: &str| aosoar_config::file_in(dir, name);
+        Ok(Self {
+            aircraft: pick("aircraft.toml")?,
+            tunnel: pick("tunnel.toml")?,
+            wind: pick("wind.toml")?,
+            simulation: pick("simulation.toml")?,
+        })
     }
 }
 
@@ -227,7 +225,7 @@ impl PlantConfig {
                 format!("{} is not a folder of TOML files", dir.display()),
             ));
         }
-        Self::load(&ConfigPaths::from_dir(dir))
+        Self::load(&ConfigPaths::from_dir(dir)?)
     }
 
     /// Load and validate; an error names the file, the key and the allowed range.
@@ -320,11 +318,20 @@ impl AircraftConfig {
             // A physical inertia tensor: Ixx Izz > Ixz^2 and the triangle inequalities.
             let bound = (m.ixx_kgm2 * m.izz_kgm2).sqrt();
             check_range("ixz_kgm2", m.ixz_kgm2, -bound, bound)?;
+            // The error names the moment that exceeds the sum of the other two.
             let (a, b, c) = (m.ixx_kgm2, m.iyy_kgm2, m.izz_kgm2);
-            if a + b < c || a + c < b || b + c < a {
+            let too_large = [
+                ("ixx_kgm2", b + c < a),
+                ("iyy_kgm2", a + c < b),
+                ("izz_kgm2", a + b < c),
+            ];
+            if let Some((key, _)) = too_large.iter().find(|(_, exceeds)| *exceeds) {
                 return Err(ConfigError::new(
-                    "iyy_kgm2",
-                    format!("principal moments ({a}, {b}, {c}) violate the triangle inequality"),
+                    *key,
+                    format!(
+                        "principal moments (ixx, iyy, izz) = ({a}, {b}, {c}) kg m^2 violate the \
+                         triangle inequality: this one exceeds the sum of the other two"
+                    ),
                 ));
             }
             Ok(())
@@ -428,7 +435,7 @@ mod tests {
         let path = dir.join("aircraft.toml");
         let text = DEFAULT_AIRCRAFT.replace("mass_kg = 0.716", "mass_kg = -0.716");
         std::fs::write(&path, text).unwrap();
-        let e = PlantConfig::load(&ConfigPaths::from_dir(&dir)).unwrap_err();
+        let e = PlantConfig::load(&ConfigPaths::from_dir(&dir).unwrap()).unwrap_err();
         let s = e.to_string();
         assert!(s.contains("aircraft.toml"), "{s}");
         assert_eq!(e.key, "mass.mass_kg");
@@ -440,5 +447,21 @@ mod tests {
         let text = DEFAULT_SIMULATION.replace("tick_hz", "tick_rate_hz");
         let r: Result<SimulationFile, _> = from_toml_str(&text, "simulation.toml");
         assert!(r.is_err());
+    }
+
+    /// A moment larger than the sum of the other two is named by its own key.
+    #[test]
+    fn the_moment_that_breaks_the_triangle_inequality_is_named() {
+        for (key, moments) in [
+            ("ixx_kgm2", [0.5, 0.1, 0.1]),
+            ("iyy_kgm2", [0.1, 0.5, 0.1]),
+            ("izz_kgm2", [0.1, 0.1, 0.5]),
+        ] {
+            let mut a = PlantConfig::load(&ConfigPaths::default()).unwrap().aircraft;
+            [a.mass.ixx_kgm2, a.mass.iyy_kgm2, a.mass.izz_kgm2] = moments;
+            a.mass.ixz_kgm2 = 0.0;
+            let e = a.validate().unwrap_err();
+            assert_eq!(e.key, format!("mass.{key}"), "{e}");
+        }
     }
 }

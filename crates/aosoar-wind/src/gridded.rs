@@ -62,6 +62,10 @@ pub struct Grid {
     pub velocity: Vec<[f64; 2]>,
 }
 
+/// The jet speeds a gridded field may have been made at, m/s: from a field normalised to
+/// (about) unit speed to well above any tunnel's.
+pub const FIELD_JET_SPEED_RANGE_MPS: (f64, f64) = (0.01, 100.0);
+
 /// The jet speed a CFD field was computed at, from its file's name: `..._8.5.csv` -> 8.5 (the
 /// naming of the shared CFD files).
 pub fn jet_speed_from_name(path: &Path) -> Option<f64> {
@@ -84,6 +88,8 @@ impl Grid {
             line,
             message,
         };
+        // A byte-order mark (editors on Windows write one) is not part of the first column's name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text.lines().enumerate();
         let (_, header) = lines
             .next()
@@ -368,9 +374,13 @@ impl GriddedWind {
         fallback: Option<&BuiltinWind>,
     ) -> Result<Self, WindError> {
         let err = |m: String| WindError::new(&grid.name, m);
-        if !(jet_speed_mps.is_finite() && jet_speed_mps > 0.0) {
+        // The field is scaled by U / U_field: a reference speed near zero (or huge) gives an
+        // infinite (or vanishing) wind rather than an error.
+        let (lo, hi) = FIELD_JET_SPEED_RANGE_MPS;
+        if !(jet_speed_mps.is_finite() && (lo..=hi).contains(&jet_speed_mps)) {
             return Err(err(format!(
-                "the jet speed the field was made at, {jet_speed_mps} m/s, must be > 0 (the field is scaled by U / U_field)"
+                "the jet speed the field was made at, {jet_speed_mps} m/s, must be > 0, in \
+                 [{lo}, {hi}] m/s (the field is scaled by U / U_field)"
             )));
         }
         if let Some(s) = slope_deg {
@@ -799,6 +809,14 @@ mod tests {
     }
 
     #[test]
+    fn a_byte_order_mark_is_not_part_of_the_header() {
+        let text = "x,z,v_x,v_z\n0,0,-8,0\n1,0,-8,0\n0,1,-8,0\n1,1,-8,0\n";
+        let plain = Grid::from_csv_str(text, "a.csv").unwrap();
+        let marked = Grid::from_csv_str(&format!("\u{feff}{text}"), "a.csv").unwrap();
+        assert_eq!(plain.velocity, marked.velocity);
+    }
+
+    #[test]
     fn errors_name_file_line_and_problem() {
         let e = load("x,z,v_x\n0,0,1\n").err().unwrap();
         assert!(
@@ -1048,7 +1066,7 @@ mod tests {
             x_origin_m: 0.0,
             z_origin_m: 0.0,
         };
-        for u in [0.0, -1.0, f64::NAN] {
+        for u in [0.0, -1.0, f64::NAN, 1e-300, 1e300] {
             let e = GriddedWind::new(&g, u, Some(23.0), place, geo.clone(), p.clone(), None)
                 .err()
                 .unwrap();

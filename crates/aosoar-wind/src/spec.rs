@@ -146,6 +146,13 @@ impl<'de> Deserialize<'de> for WindSpec {
     }
 }
 
+/// A file's version as the caches know it: its modification time and size (None if it cannot
+/// be read), so that a field edited in the same process is read again.
+pub fn file_stamp(path: &Path) -> Option<(std::time::SystemTime, u64)> {
+    let m = std::fs::metadata(path).ok()?;
+    Some((m.modified().ok()?, m.len()))
+}
+
 impl WindSpec {
     /// The wind this spec names. Relative paths are looked up in `folders`, in order (a task
     /// file's own folder, the configuration folder, the shared CFD folder); `origin` (the task's
@@ -205,7 +212,7 @@ impl WindSpec {
                 return None;
             };
             let path = resolve(p, folders, "").ok()?;
-            let stamp = std::fs::metadata(&path).and_then(|m| m.modified()).ok();
+            let stamp = file_stamp(&path);
             key += &format!(
                 "|{}@{stamp:?}:{}:{}",
                 path.display(),
