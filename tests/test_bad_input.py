@@ -114,3 +114,32 @@ def test_a_moment_that_breaks_the_triangle_inequality_is_named(tmp_path, moment)
     with pytest.raises(ConfigError) as e:
         physics.check_config(folder)
     assert e.value.key == f"mass.{moment}", e.value
+
+
+@pytest.mark.parametrize(
+    "file, old, new, key",
+    [
+        (
+            "controller.toml",
+            "att_gain = [6.0, 6.0, 3.0]",
+            "att_gain = [6, 6, 3, 99]",
+            "inner.att_gain",
+        ),
+        (
+            "tasks/default.toml",
+            "x_from_edge_m = [-1.0, 1.5]",
+            "x_from_edge_m = [-1.0, 1.5, 2.0]",
+            "search_region.x_from_edge_m",
+        ),
+    ],
+)
+def test_extra_elements_of_a_fixed_length_array_are_refused(tmp_path, file, old, new, key):
+    folder = tmp_path / "configs"
+    (folder / "tasks").mkdir(parents=True)
+    text = open(os.path.join(REPO_CONFIGS, file)).read()
+    assert old in text
+    (folder / file).write_text(text.replace(old, new))
+    with pytest.raises(ConfigError) as e:
+        gym.make("AOSoar-v0", task="default", config=folder)
+    assert e.value.key == key, e.value
+    assert "expected" in str(e.value)

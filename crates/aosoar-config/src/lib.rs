@@ -8,6 +8,7 @@
 //! a name says otherwise (`slope_deg`).
 
 mod geometry;
+pub mod strict;
 
 pub use geometry::{SLOPE_RANGE_DEG, TunnelGeometry};
 
@@ -127,6 +128,27 @@ pub fn check_positive(key: &str, value: f64, max: f64) -> Result<(), ConfigError
 
 /// Parse a TOML document into `T`; an error names `origin` (a file name or `"<string>"`) and the key.
 pub fn from_toml_str<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, ConfigError> {
+    let value: T = parse_toml(text, origin)?;
+    // The second, strict reading refuses arrays longer than the fixed-length arrays they fill
+    // (the first one drops the extra elements).
+    if let Ok(doc) = toml::from_str::<toml::Value>(text)
+        && let Err(e) = T::deserialize(strict::Strict {
+            value: &doc,
+            key: String::new(),
+        })
+        && e.length
+    {
+        return Err(ConfigError {
+            file: Some(origin.to_string()),
+            key: e.key,
+            message: e.message,
+            allowed: None,
+        });
+    }
+    Ok(value)
+}
+
+fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| {
         let line = e.span().map(|s| {
             let start = text[..s.start].rfind('\n').map_or(0, |i| i + 1);
@@ -271,6 +293,45 @@ mod tests {
             assert!(e.file.as_deref().is_some_and(|f| f.ends_with(name)), "{e}");
         }
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An array longer than the fixed-length array it fills is refused, naming its key.
+    #[test]
+    fn extra_elements_of_a_fixed_length_array_are_refused() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        #[serde(rename_all = "snake_case")]
+        enum Condition {
+            Constant(f64),
+            Knots(Vec<[f64; 2]>),
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Gains {
+            att_gain: [f64; 3],
+            jet: Condition,
+            region: Option<[f64; 2]>,
+        }
+        let ok = "att_gain = [6, 6, 3]\njet = { knots = [[0, 8.5], [60, 9.0]] }\n";
+        assert!(from_toml_str::<Gains>(ok, "g.toml").is_ok());
+        for (text, key) in [
+            (
+                "att_gain = [6, 6, 3, 99]\njet = { constant = 8.5 }\n",
+                "att_gain",
+            ),
+            (
+                "att_gain = [6, 6, 3]\njet = { knots = [[0, 8.5, 1]] }\n",
+                "jet.knots[0]",
+            ),
+            (
+                "att_gain = [6, 6, 3]\njet = { constant = 8.5 }\nregion = [1, 2, 3]\n",
+                "region",
+            ),
+        ] {
+            let e = from_toml_str::<Gains>(text, "g.toml").unwrap_err();
+            assert_eq!(e.key, key, "{e}");
+            assert!(e.message.contains("expected"), "{e}");
+        }
     }
 
     /// A missing key is named, under its table, not as the file's first line.
