@@ -143,3 +143,25 @@ def test_extra_elements_of_a_fixed_length_array_are_refused(tmp_path, file, old,
         gym.make("AOSoar-v0", task="default", config=folder)
     assert e.value.key == key, e.value
     assert "expected" in str(e.value)
+
+
+@pytest.mark.parametrize(
+    "file, old, new",
+    [
+        ("simulation.toml", "setpoint_margin_m = 0.3", "setpoint_margin_m = 1.0"),
+        (
+            "tasks/no_ramp.toml",
+            "position_m = [-1.5, 0.0, 1.4]",
+            "position_m = [0.5, 0.0, -0.3]",  # inside the nozzle block
+        ),
+    ],
+)
+def test_a_task_no_episode_of_which_can_start_is_refused_at_make(tmp_path, file, old, new):
+    folder = tmp_path / "configs"
+    (folder / "tasks").mkdir(parents=True)
+    text = open(os.path.join(REPO_CONFIGS, file)).read()
+    assert old in text
+    (folder / file).write_text(text.replace(old, new, 1))
+    task = "no_ramp" if "no_ramp" in file else "default"
+    with pytest.raises(AOSoarError, match="can start|standby"):
+        gym.make("AOSoar-v0", task=task, config=folder)

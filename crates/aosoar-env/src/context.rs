@@ -297,6 +297,24 @@ impl Context {
             .any(|(s, w)| *s == starts && w.ptr_eq(wind));
         if !found {
             episode::check_standbys(task, &self.config, wind)?;
+            // A task (or a configuration) under which no episode can start is refused now, with
+            // the reason, rather than at every reset: one episode is made as a reset makes it.
+            episode::Episode::with_options(
+                task,
+                self.config.clone(),
+                self.controller,
+                wind.clone(),
+                0,
+                false,
+                &episode::EpisodeOptions::default(),
+            )
+            .map_err(|e| {
+                aosoar_config::ConfigError::new(
+                    "start",
+                    format!("no episode of task {:?} can start: {e}", task.name),
+                )
+                .in_file(&task.origin)
+            })?;
             self.standbys_found
                 .lock()
                 .expect("standby cache")
