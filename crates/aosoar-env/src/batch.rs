@@ -3,7 +3,7 @@
 //! an episode that ended on one call is reset on the next, whose action it ignores; or, for
 //! stable-baselines3, in "same step" mode: reset at once, the final observation kept apart.
 
-use crate::episode::{Episode, EpisodeOptions, INFO_LEN, OBSERVATION_LEN};
+use crate::episode::{Episode, EpisodeOptions, EpisodeState, INFO_LEN, OBSERVATION_LEN};
 use crate::task::Task;
 use aosoar_autopilot::ControllerConfig;
 use aosoar_flight::flight::FlightError;
@@ -12,7 +12,9 @@ use aosoar_plant::plant::FlightEnd;
 use aosoar_wind::WindSource;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use crate::episode::ActionMode;
 
@@ -68,6 +70,75 @@ struct Slot {
     needs_reset: bool,
     /// Why the flight of the last step ended (None if it did not, or the step reset it).
     last_end: Option<FlightEnd>,
+    /// The message of the error that ended this env's episode on the last step.
+    last_error: Option<String>,
+    /// Where this env was when the step under way began: what an interrupted step rolls back to.
+    saved: Option<Saved>,
+    /// A test's stand-in for a controller or plant error on this env's next step.
+    fail_next: Option<String>,
+}
+
+/// A slot as a step found it.
+struct Saved {
+    episode: Option<EpisodeState>,
+    /// The episode an autoreset in this step replaced (put back as it was).
+    replaced: Option<Box<Episode>>,
+    seeds: EpisodeSeeds,
+    needs_reset: bool,
+    last_end: Option<FlightEnd>,
+    last_error: Option<String>,
+}
+
+impl Slot {
+    fn new(i: usize) -> Self {
+        Self {
+            episode: None,
+            seeds: EpisodeSeeds::after(i as u64),
+            needs_reset: true,
+            last_end: None,
+            last_error: None,
+            saved: None,
+            fail_next: None,
+        }
+    }
+
+    fn save(&mut self) {
+        self.saved = Some(Saved {
+            episode: self.episode.as_ref().map(|e| e.snapshot()),
+            replaced: None,
+            seeds: self.seeds.clone(),
+            needs_reset: self.needs_reset,
+            last_end: self.last_end,
+            last_error: self.last_error.clone(),
+        });
+    }
+
+    /// Back to where the step began ([`Slot::save`]).
+    fn roll_back(&mut self) {
+        let Some(s) = self.saved.take() else { return };
+        if let Some(old) = s.replaced {
+            self.episode = Some(old);
+        }
+        if let (Some(e), Some(state)) = (self.episode.as_mut(), &s.episode) {
+            e.restore(state)
+                .expect("a batch's own snapshot restores into its own episode");
+        }
+        self.seeds = s.seeds;
+        self.needs_reset = s.needs_reset;
+        self.last_end = s.last_end;
+        self.last_error = s.last_error;
+    }
+
+    /// Start a new episode in this slot, keeping the one it replaces for a roll-back.
+    fn start(&mut self, e: Box<Episode>) {
+        let old = self.episode.replace(e);
+        if let Some(saved) = self.saved.as_mut().filter(|s| s.replaced.is_none()) {
+            saved.replaced = old;
+        }
+        self.needs_reset = false;
+        self.last_end = None;
+        self.last_error = None;
+    }
 }
 
 /// What a new episode of the batch is made from.
@@ -177,6 +248,100 @@ impl StepBuffers {
     }
 }
 
+/// One env's part of a step: a reset if its episode ended on the last call, else one decision
+/// (and, in same-step mode, the reset of an episode it ends).
+fn step_env(
+    w: &mut EnvStep<'_>,
+    maker: &EpisodeMaker,
+    reset_seed: Option<u64>,
+    [a, b]: [f64; 2],
+    mode: ActionMode,
+    same_step: bool,
+    stop: &AtomicBool,
+) -> Result<(), FlightError> {
+    if let Some(message) = w.slot.fail_next.take() {
+        return Err(FlightError::Setpoint(message));
+    }
+    if let Some(seed) = reset_seed {
+        let e = maker.episode(seed, &EpisodeOptions::default())?;
+        w.obs.copy_from_slice(&e.observation());
+        w.fin.copy_from_slice(w.obs);
+        w.info.copy_from_slice(&e.info());
+        w.slot.start(e);
+        (*w.reward, *w.term, *w.trunc) = (0.0, false, false);
+        return Ok(());
+    }
+    let e = w
+        .slot
+        .episode
+        .as_mut()
+        .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
+    let d = e.step_action_until(a, b, mode, stop)?;
+    w.slot.needs_reset = d.terminated || d.truncated;
+    w.slot.last_end = d.end;
+    w.obs.copy_from_slice(&e.observation());
+    w.fin.copy_from_slice(w.obs);
+    w.info.copy_from_slice(&e.info());
+    (*w.reward, *w.term, *w.trunc) = (d.reward, d.terminated, d.truncated);
+    if same_step && w.slot.needs_reset {
+        let e = maker.episode(w.slot.seeds.next_seed(), &EpisodeOptions::default())?;
+        w.obs.copy_from_slice(&e.observation());
+        w.slot.start(e);
+    }
+    Ok(())
+}
+
+/// End env `w`'s episode because of `message`: back where the step began, truncated with reward
+/// 0, its termination `"error"`; reset next, or at once in same-step mode.
+fn end_with_error(w: &mut EnvStep<'_>, maker: &EpisodeMaker, message: String, same_step: bool) {
+    let slot = &mut *w.slot;
+    if let Some(saved) = slot.saved.as_mut() {
+        if let Some(old) = saved.replaced.take() {
+            slot.episode = Some(old);
+        }
+        if let (Some(e), Some(state)) = (slot.episode.as_mut(), &saved.episode) {
+            // The snapshot is of this very episode: it restores.
+            let _ = e.restore(state);
+        }
+    }
+    match slot.episode.as_deref() {
+        Some(e) => {
+            w.obs.copy_from_slice(&e.observation());
+            w.info.copy_from_slice(&e.info());
+        }
+        None => {
+            w.obs.fill(0.0);
+            w.info.fill(0.0);
+        }
+    }
+    w.fin.copy_from_slice(w.obs);
+    (*w.reward, *w.term, *w.trunc) = (0.0, false, true);
+    slot.needs_reset = true;
+    slot.last_end = None;
+    slot.last_error = Some(message);
+    if same_step {
+        let next = catch_unwind(AssertUnwindSafe(|| {
+            maker.episode(slot.seeds.next_seed(), &EpisodeOptions::default())
+        }));
+        match next {
+            Ok(Ok(e)) => {
+                w.obs.copy_from_slice(&e.observation());
+                let message = slot.last_error.take();
+                slot.start(e);
+                slot.last_error = message;
+            }
+            Ok(Err(e)) => {
+                let m = slot.last_error.get_or_insert_default();
+                m.push_str(&format!("; and the next episode could not start: {e}"));
+            }
+            Err(_) => {
+                let m = slot.last_error.get_or_insert_default();
+                m.push_str("; and the next episode's start panicked");
+            }
+        }
+    }
+}
+
 impl Batch {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
@@ -189,14 +354,7 @@ impl Batch {
         num_envs: usize,
         threads: usize,
     ) -> Self {
-        let slots = (0..num_envs)
-            .map(|i| Slot {
-                episode: None,
-                seeds: EpisodeSeeds::after(i as u64),
-                needs_reset: true,
-                last_end: None,
-            })
-            .collect();
+        let slots = (0..num_envs).map(Slot::new).collect();
         Self {
             maker: EpisodeMaker {
                 task,
@@ -291,10 +449,8 @@ impl Batch {
         for ((i, _, stream), e) in picked.into_iter().zip(episodes) {
             obs[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].copy_from_slice(&e.observation());
             let slot = &mut self.slots[i];
-            slot.episode = Some(e);
+            slot.start(e);
             slot.seeds = stream;
-            slot.needs_reset = false;
-            slot.last_end = None;
         }
         Ok(())
     }
@@ -309,7 +465,28 @@ impl Batch {
     /// worker threads take the envs one at a time (work stealing: a thread the host slows down
     /// takes fewer) and write each env's rows of the outputs directly; an env's result depends on
     /// its own state only, so the assignment does not change it.
+    ///
+    /// An error (or a panic) in one env's controller, plant or reset ends that env's episode
+    /// alone: it is put back where the failed decision began, reported truncated with reward 0,
+    /// its termination is `"error"` and [`Batch::errors`] has the message; the others step on,
+    /// and it is reset as any ended env is. Only a call the whole batch cannot take (the wrong
+    /// number of actions, a non-finite one) is refused, before anything changes.
     pub fn step(&mut self, actions: &[f64], out: StepOut<'_>) -> Result<(), FlightError> {
+        self.step_until(actions, out, &AtomicBool::new(false))
+    }
+
+    /// [`Batch::step`], stopped soon after `stop` is set (each env looks at it every
+    /// [`aosoar_flight::flight::STOP_CHECK_TICKS`] ticks, and before it starts): the step is then
+    /// rolled back whole. Every env is back where the step began (episodes, seed streams, what
+    /// ended), the outputs' rows hold that state (each env's current observation and `info`,
+    /// reward 0, not done), and the call returns [`FlightError::Interrupted`]; so it does when
+    /// `stop` is set as the last env finishes. A step done before `stop` is set completes.
+    pub fn step_until(
+        &mut self,
+        actions: &[f64],
+        out: StepOut<'_>,
+        stop: &AtomicBool,
+    ) -> Result<(), FlightError> {
         let n = self.slots.len();
         if actions.len() != 2 * n {
             return Err(FlightError::Setpoint(format!(
@@ -324,7 +501,10 @@ impl Batch {
         let reset_seeds: Vec<Option<u64>> = self
             .slots
             .iter_mut()
-            .map(|s| s.needs_reset.then(|| s.seeds.next_seed()))
+            .map(|s| {
+                s.save();
+                s.needs_reset.then(|| s.seeds.next_seed())
+            })
             .collect();
         let (mode, same_step) = (self.mode, self.autoreset == Autoreset::SameStep);
         let maker = &self.maker;
@@ -359,39 +539,99 @@ impl Batch {
                 },
             )
             .collect();
-        let run = |w: EnvStep<'_>| -> Result<(), FlightError> {
-            if let Some(seed) = reset_seeds[w.i] {
-                let e = maker.episode(seed, &EpisodeOptions::default())?;
-                w.obs.copy_from_slice(&e.observation());
-                w.fin.copy_from_slice(w.obs);
-                w.info.copy_from_slice(&e.info());
-                w.slot.episode = Some(e);
-                w.slot.needs_reset = false;
-                w.slot.last_end = None;
-                (*w.reward, *w.term, *w.trunc) = (0.0, false, false);
-                return Ok(());
+        let run = |mut w: EnvStep<'_>| -> Result<(), FlightError> {
+            if stop.load(Ordering::Relaxed) {
+                return Err(FlightError::Interrupted);
             }
-            let e = w
-                .slot
-                .episode
-                .as_mut()
-                .ok_or_else(|| FlightError::Setpoint("reset() first".into()))?;
-            let d = e.step_action(actions[2 * w.i], actions[2 * w.i + 1], mode)?;
-            w.slot.needs_reset = d.terminated || d.truncated;
-            w.slot.last_end = d.end;
-            w.obs.copy_from_slice(&e.observation());
-            w.fin.copy_from_slice(w.obs);
-            w.info.copy_from_slice(&e.info());
-            if same_step && w.slot.needs_reset {
-                let e = maker.episode(w.slot.seeds.next_seed(), &EpisodeOptions::default())?;
-                w.obs.copy_from_slice(&e.observation());
-                w.slot.episode = Some(e);
-                w.slot.needs_reset = false;
+            let (action, seed) = ([actions[2 * w.i], actions[2 * w.i + 1]], reset_seeds[w.i]);
+            let flown = catch_unwind(AssertUnwindSafe(|| {
+                step_env(&mut w, maker, seed, action, mode, same_step, stop)
+            }));
+            match flown {
+                Ok(Err(FlightError::Interrupted)) => return Err(FlightError::Interrupted),
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => end_with_error(&mut w, maker, e.to_string(), same_step),
+                Err(panic) => {
+                    let what = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "a panic".into());
+                    end_with_error(&mut w, maker, format!("panic: {what}"), same_step);
+                }
             }
-            (*w.reward, *w.term, *w.trunc) = (d.reward, d.terminated, d.truncated);
             Ok(())
         };
-        map_all(self.pool.as_ref(), work, run).map(|_| ())
+        // Only an interrupt fails the work (every other error ends its env alone). A stop set
+        // as the last env finished rolls the step back too: whoever set it gets what it asked.
+        let flown = map_all(self.pool.as_ref(), work, run);
+        match flown {
+            Ok(_) if !stop.load(Ordering::Relaxed) => {
+                for s in &mut self.slots {
+                    s.saved = None;
+                }
+                Ok(())
+            }
+            _ => {
+                for (i, s) in self.slots.iter_mut().enumerate() {
+                    s.roll_back();
+                    let row = i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN;
+                    let irow = i * INFO_LEN..(i + 1) * INFO_LEN;
+                    match s.episode.as_deref() {
+                        Some(e) => {
+                            obs[row.clone()].copy_from_slice(&e.observation());
+                            info[irow].copy_from_slice(&e.info());
+                        }
+                        None => {
+                            obs[row.clone()].fill(0.0);
+                            info[irow].fill(0.0);
+                        }
+                    }
+                    final_obs[row.clone()].copy_from_slice(&obs[row]);
+                    (reward[i], terminated[i], truncated[i]) = (0.0, false, false);
+                }
+                Err(FlightError::Interrupted)
+            }
+        }
+    }
+
+    /// The 500 Hz ticks the busiest thread flies in one step: the envs it takes (all envs over
+    /// the threads, rounded up) times a decision's ticks. What a caller weighs before it watches
+    /// for signals during a step.
+    pub fn ticks_per_thread(&self) -> u64 {
+        let threads = self.pool.as_ref().map_or(1, |p| p.current_num_threads());
+        let per_decision = (self.maker.task.decision_period_s / self.maker.plant.dt_s()).round();
+        self.slots.len().div_ceil(threads) as u64 * per_decision as u64
+    }
+
+    /// Make env `i`'s next step fail with `message`, as a controller or plant error would (for
+    /// tests of how a batch handles one).
+    #[doc(hidden)]
+    pub fn fail_next_step(&mut self, i: usize, message: &str) {
+        if let Some(s) = self.slots.get_mut(i) {
+            s.fail_next = Some(message.to_string());
+        }
+    }
+
+    /// Why each env ended on the last step, as `info["termination"]` names it: the flight's end
+    /// ([`FlightEnd::reason`]), `"error"` where an error ended it ([`Batch::errors`]), None
+    /// where it flew on or was reset.
+    pub fn terminations(&self) -> Vec<Option<String>> {
+        self.slots
+            .iter()
+            .map(|s| {
+                s.last_error
+                    .as_ref()
+                    .map(|_| "error".to_string())
+                    .or_else(|| s.last_end.map(|e| e.reason()))
+            })
+            .collect()
+    }
+
+    /// The message of the error that ended each env's episode on the last step (None where
+    /// none did).
+    pub fn errors(&self) -> Vec<Option<String>> {
+        self.slots.iter().map(|s| s.last_error.clone()).collect()
     }
 
     /// Each env's `info` now (n x [`INFO_LEN`]): after a step that reset an env in the same
@@ -512,5 +752,151 @@ mod tests {
             .sum::<usize>();
         assert!((0..n).all(|i| next[2].info[i * INFO_LEN + time] == 0.0));
         assert!((0..n).all(|i| next[1].info[i * INFO_LEN + time] > 0.9));
+    }
+
+    fn batch_of(task: &Task, n: usize, threads: usize, autoreset: Autoreset) -> Batch {
+        let plant = Arc::new(PlantConfig::default_config());
+        let wind = plant.builtin_wind().unwrap();
+        let mut b = Batch::new(
+            task.clone(),
+            plant,
+            ControllerConfig::default_config(),
+            wind,
+            true,
+            ActionMode::Delta,
+            n,
+            threads,
+        );
+        b.set_autoreset(autoreset);
+        b
+    }
+
+    /// An error in one env ends its episode alone: it is truncated where the failed decision
+    /// began, with termination "error" and the message; the others fly as they would have, and
+    /// the next step resets it.
+    #[test]
+    fn an_error_in_one_env_ends_that_env_alone() {
+        let mut task = Task::load("default").unwrap();
+        task.decision_period_s = 0.5;
+        let n = 3;
+        let actions = [0.2, -0.1, 0.4, 0.3, -0.3, 0.0];
+        let mut clean = batch_of(&task, n, 2, Autoreset::NextStep);
+        let mut faulty = batch_of(&task, n, 2, Autoreset::NextStep);
+        let (mut a, mut b) = (StepBuffers::new(n), StepBuffers::new(n));
+        clean.reset(7, &mut a.obs).unwrap();
+        faulty.reset(7, &mut b.obs).unwrap();
+        let start = b.obs.clone();
+        faulty.fail_next_step(1, "injected controller error");
+        clean.step(&actions, a.step_out()).unwrap();
+        faulty.step(&actions, b.step_out()).unwrap();
+        let row = |v: &[f32], i: usize| v[i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN].to_vec();
+        for i in [0, 2] {
+            assert_eq!(row(&a.obs, i), row(&b.obs, i));
+            assert_eq!(a.reward[i], b.reward[i]);
+        }
+        assert_eq!(
+            row(&b.obs, 1),
+            row(&start, 1),
+            "back where the decision began"
+        );
+        assert_eq!(
+            (b.reward[1], b.terminated[1], b.truncated[1]),
+            (0.0, false, true)
+        );
+        assert_eq!(faulty.terminations()[1].as_deref(), Some("error"));
+        assert!(
+            faulty.errors()[1]
+                .as_ref()
+                .unwrap()
+                .contains("injected controller error")
+        );
+        assert_eq!(faulty.errors()[0], None);
+        // Next step: env 1 starts its next episode (reward 0, not done); the others fly on.
+        clean.step(&actions, a.step_out()).unwrap();
+        faulty.step(&actions, b.step_out()).unwrap();
+        assert_eq!(
+            (b.reward[1], b.terminated[1], b.truncated[1]),
+            (0.0, false, false)
+        );
+        assert_eq!(faulty.terminations(), vec![None, None, None]);
+        for i in [0, 2] {
+            assert_eq!(row(&a.obs, i), row(&b.obs, i));
+        }
+    }
+
+    /// In same-step mode the failed env's next episode starts in the same step, its last
+    /// observation kept in `final_obs`.
+    #[test]
+    fn an_error_in_same_step_mode_resets_the_env_at_once() {
+        let mut task = Task::load("default").unwrap();
+        task.decision_period_s = 0.5;
+        let mut b = batch_of(&task, 2, 1, Autoreset::SameStep);
+        let mut out = StepBuffers::new(2);
+        b.reset(3, &mut out.obs).unwrap();
+        let start = out.obs.clone();
+        b.fail_next_step(0, "boom");
+        b.step(&[0.0; 4], out.step_out()).unwrap();
+        assert!(out.truncated[0] && !out.truncated[1]);
+        assert_eq!(out.final_obs[..OBSERVATION_LEN], start[..OBSERVATION_LEN]);
+        assert_ne!(out.obs[..OBSERVATION_LEN], start[..OBSERVATION_LEN]);
+        assert_eq!(b.terminations()[0].as_deref(), Some("error"));
+        b.step(&[0.0; 4], out.step_out()).unwrap();
+        assert!(
+            !out.truncated[0] && out.reward[0] < 0.0,
+            "the new episode flies"
+        );
+    }
+
+    /// A step stopped part of the way through is rolled back whole: the outputs hold the state
+    /// it began from, and stepping again gives what an uninterrupted twin gives, bit for bit.
+    #[test]
+    fn an_interrupted_step_is_rolled_back_whole() {
+        let mut task = Task::load("default").unwrap();
+        // 150,000 ticks a decision: ~0.2 s of wall time an env, much longer than the stop's
+        // delay below.
+        task.decision_period_s = 300.0;
+        let n = 2;
+        let actions = [0.5, 0.2, -0.4, 0.1];
+        for threads in [1, 2] {
+            let mut twin = batch_of(&task, n, threads, Autoreset::NextStep);
+            let mut b = batch_of(&task, n, threads, Autoreset::NextStep);
+            let (mut t, mut o) = (StepBuffers::new(n), StepBuffers::new(n));
+            twin.reset(21, &mut t.obs).unwrap();
+            b.reset(21, &mut o.obs).unwrap();
+            let start = o.obs.clone();
+            let stop = AtomicBool::new(false);
+            let began = std::time::Instant::now();
+            let r = std::thread::scope(|s| {
+                s.spawn(|| {
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                    stop.store(true, Ordering::Relaxed);
+                });
+                b.step_until(&actions, o.step_out(), &stop)
+            });
+            assert_eq!(r, Err(FlightError::Interrupted));
+            assert!(began.elapsed().as_secs_f64() < 0.2, "stopped promptly");
+            assert_eq!(o.obs, start);
+            assert_eq!(o.final_obs, start);
+            assert_eq!(o.reward, vec![0.0; n]);
+            twin.step(&actions, t.step_out()).unwrap();
+            b.step(&actions, o.step_out()).unwrap();
+            assert_eq!(t, o, "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn a_step_asked_to_stop_before_it_starts_changes_nothing() {
+        let mut task = Task::load("no_ramp").unwrap();
+        task.decision_period_s = 0.5;
+        let mut b = batch_of(&task, 2, 2, Autoreset::NextStep);
+        let mut out = StepBuffers::new(2);
+        b.reset(1, &mut out.obs).unwrap();
+        let before: Vec<_> = (0..2).map(|i| b.episode(i).unwrap().snapshot()).collect();
+        let r = b.step_until(&[0.1; 4], out.step_out(), &AtomicBool::new(true));
+        assert_eq!(r, Err(FlightError::Interrupted));
+        for (i, s) in before.iter().enumerate() {
+            let now = b.episode(i).unwrap().snapshot();
+            assert_eq!(format!("{now:?}"), format!("{s:?}"));
+        }
     }
 }

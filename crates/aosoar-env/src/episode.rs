@@ -15,6 +15,7 @@ use aosoar_wind::WindSource;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 /// The values of a decision's `info` (a single env's dict, a vector env's arrays), in order: each
 /// name with its number of entries. Units: cost terms as in [`CostTerms`], position and setpoint
@@ -441,6 +442,28 @@ impl Episode {
         z: f64,
         each: impl FnMut(&Flight),
     ) -> Result<Decision, FlightError> {
+        self.fly(x, z, each, &AtomicBool::new(false))
+    }
+
+    /// [`Episode::step`], stopping with [`FlightError::Interrupted`] soon after `stop` is set
+    /// ([`Flight::run_until`]); the episode is then part of the way through the decision, and
+    /// the caller restores a [`Episode::snapshot`] taken before it.
+    pub fn step_until(
+        &mut self,
+        x: f64,
+        z: f64,
+        stop: &AtomicBool,
+    ) -> Result<Decision, FlightError> {
+        self.fly(x, z, |_| {}, stop)
+    }
+
+    fn fly(
+        &mut self,
+        x: f64,
+        z: f64,
+        each: impl FnMut(&Flight),
+        stop: &AtomicBool,
+    ) -> Result<Decision, FlightError> {
         if !(x.is_finite() && z.is_finite()) {
             return Err(FlightError::Setpoint(format!(
                 "action ({x}, {z}) is not finite"
@@ -459,7 +482,9 @@ impl Episode {
             self.flight.set_setpoint(sp)?;
         }
         self.flight.take_window();
-        let end = self.flight.run(self.task.decision_period_s, each)?;
+        let end = self
+            .flight
+            .run_until(self.task.decision_period_s, each, stop)?;
         let terms = self.flight.window().mean();
         let cost = self.flight.window().cost(self.flight.cost_gains());
         let time_s = self.flight.plant().time_s();
@@ -504,6 +529,18 @@ impl Episode {
         self.step_action_traced(a, b, mode, |_| {})
     }
 
+    /// [`Episode::step_action`], stopping soon after `stop` is set ([`Episode::step_until`]).
+    pub fn step_action_until(
+        &mut self,
+        a: f64,
+        b: f64,
+        mode: ActionMode,
+        stop: &AtomicBool,
+    ) -> Result<Decision, FlightError> {
+        let (x, z) = self.action_setpoint(a, b, mode);
+        self.step_until(x, z, stop)
+    }
+
     /// [`Episode::step_action`], calling `each` after every tick.
     pub fn step_action_traced(
         &mut self,
@@ -512,7 +549,13 @@ impl Episode {
         mode: ActionMode,
         each: impl FnMut(&Flight),
     ) -> Result<Decision, FlightError> {
-        let (x, z) = match mode {
+        let (x, z) = self.action_setpoint(a, b, mode);
+        self.step_traced(x, z, each)
+    }
+
+    /// The setpoint (x, z) (tunnel frame, m) an action in `mode`'s units asks for.
+    fn action_setpoint(&self, a: f64, b: f64, mode: ActionMode) -> (f64, f64) {
+        match mode {
             ActionMode::Delta => {
                 let sp = self.flight.setpoint();
                 let step = self.task.search_region.max_step_m;
@@ -523,8 +566,7 @@ impl Episode {
                 let (xe, ze) = plant.config().tunnel.ramp_top_edge(plant.slope_deg());
                 (xe + a, ze + b)
             }
-        };
-        self.step_traced(x, z, each)
+        }
     }
 
     /// The episode's changing state: the flight's and the last decision.

@@ -14,16 +14,25 @@ use aosoar_plant::trim::{Trim, glide, powered};
 use aosoar_wind::WindSource;
 use nalgebra::Vector3;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Slopes from schedules are applied in steps of this size (deg): a ramp moving every tick would
 /// otherwise rebuild the ramp's collider every tick.
 pub const SLOPE_QUANTUM_DEG: f64 = 0.01;
+
+/// [`Flight::run_until`] looks at its stop flag this often: 64 ticks are 0.128 s of flight at
+/// 500 Hz and well under a millisecond of wall time, so a stop is seen promptly and the flag's
+/// reads cost nothing measurable.
+pub const STOP_CHECK_TICKS: u64 = 64;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum FlightError {
     Config(ConfigError),
     Autopilot(AutopilotError),
     Setpoint(String),
+    /// The caller's stop flag was set while flying ([`Flight::run_until`]): the flight stopped
+    /// between two ticks, part of the way through.
+    Interrupted,
 }
 
 impl std::fmt::Display for FlightError {
@@ -32,6 +41,7 @@ impl std::fmt::Display for FlightError {
             Self::Config(e) => write!(f, "{e}"),
             Self::Autopilot(e) => write!(f, "{e}"),
             Self::Setpoint(s) => write!(f, "setpoint: {s}"),
+            Self::Interrupted => write!(f, "interrupted"),
         }
     }
 }
@@ -379,10 +389,25 @@ impl Flight {
     pub fn run(
         &mut self,
         seconds: f64,
+        each: impl FnMut(&Flight),
+    ) -> Result<Option<FlightEnd>, FlightError> {
+        self.run_until(seconds, each, &AtomicBool::new(false))
+    }
+
+    /// [`Flight::run`], looking at `stop` every [`STOP_CHECK_TICKS`] ticks: once it is set, the
+    /// flight stops there and returns [`FlightError::Interrupted`], part of the way through (a
+    /// caller that wants the flight back where it began restores a [`Flight::snapshot`]).
+    pub fn run_until(
+        &mut self,
+        seconds: f64,
         mut each: impl FnMut(&Flight),
+        stop: &AtomicBool,
     ) -> Result<Option<FlightEnd>, FlightError> {
         let ticks = (seconds / self.plant.dt_s()).round() as u64;
-        for _ in 0..ticks {
+        for k in 0..ticks {
+            if k % STOP_CHECK_TICKS == 0 && stop.load(Ordering::Relaxed) {
+                return Err(FlightError::Interrupted);
+            }
             let end = self.tick()?;
             each(self);
             if end.is_some() {
