@@ -115,11 +115,11 @@ class AOSoarSB3VecEnv(VecEnv):
         b = self._batch
         b.step(actions)
         dones = b.terminated | b.truncated
-        ends = b.core.terminations()
+        ends, errors = b.core.terminations(), b.core.errors()
         columns = info_columns(b.info)
         infos = []
         for i in range(self.num_envs):
-            info = info_dict(columns, i, ends[i])
+            info = info_dict(columns, i, ends[i], errors[i])
             # As DummyVecEnv sets it: on every step, True only at the horizon.
             info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
             if dones[i]:

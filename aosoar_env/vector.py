@@ -47,11 +47,16 @@ def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
-def info_dict(columns: dict[str, np.ndarray], i: int, termination: str | None) -> dict:
-    """Env i's ``info`` as a single env gives it (floats, arrays for the vectors, a bool)."""
+def info_dict(
+    columns: dict[str, np.ndarray], i: int, termination: str | None, error: str | None = None
+) -> dict:
+    """Env i's ``info`` as a single env gives it (floats, arrays for the vectors, a bool), and
+    ``error``, the message, where an error ended the env's episode (``termination`` "error")."""
     # ``info_columns`` has the types already: ``item()`` gives a float, or a bool for ``soared``.
     d = {name: col[i].copy() if col.ndim == 2 else col[i].item() for name, col in columns.items()}
     d["termination"] = termination
+    if error is not None:
+        d["error"] = error
     return d
 
 
@@ -274,11 +279,18 @@ class AOSoarVectorEnv(VectorEnv):
         infos = self._infos(self._batch.current_info(), [None] * self.num_envs, reset)
         return self._batch.obs.copy(), infos
 
-    def _infos(self, columns: dict[str, np.ndarray], ends: list[str | None], present=None) -> dict:
+    def _infos(
+        self,
+        columns: dict[str, np.ndarray],
+        ends: list[str | None],
+        present=None,
+        errors: list[str | None] | None = None,
+    ) -> dict:
         """Gymnasium's vector ``infos``: every field of a single env's ``info`` for every env, each
         with its ``_key`` mask (all True: each env has an info at every step, as in
         ``SyncVectorEnv``; after a partial reset, the reset envs), ``termination`` an object
-        array (None where the flight goes on)."""
+        array (None where the flight goes on); ``error`` (masked to the envs it ended) the message
+        where an error ended an env's episode, whose ``termination`` is then "error"."""
         infos = {}
         everyone = np.ones(self.num_envs, bool) if present is None else np.asarray(present, bool)
         for name, col in columns.items():
@@ -286,6 +298,9 @@ class AOSoarVectorEnv(VectorEnv):
             infos[f"_{name}"] = everyone.copy()
         infos["termination"] = np.array(ends, dtype=object)
         infos["_termination"] = everyone.copy()
+        if errors is not None and any(e is not None for e in errors):
+            infos["error"] = np.array(errors, dtype=object)
+            infos["_error"] = np.array([e is not None for e in errors])
         return infos
 
     def step(self, actions):
@@ -296,5 +311,5 @@ class AOSoarVectorEnv(VectorEnv):
         soared, termination), the same values as ``SyncVectorEnv`` over single envs."""
         b = self._batch
         b.step(b.check_actions(actions))
-        infos = self._infos(info_columns(b.info), b.core.terminations())
+        infos = self._infos(info_columns(b.info), b.core.terminations(), errors=b.core.errors())
         return b.obs.copy(), b.reward.copy(), b.terminated.copy(), b.truncated.copy(), infos

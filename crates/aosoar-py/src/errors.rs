@@ -89,6 +89,9 @@ impl ToPyError for FlightError {
             FlightError::Config(e) => e.to_py_error(),
             FlightError::Setpoint(_) => SetpointError::new_err(self.to_string()),
             FlightError::Autopilot(_) => AOSoarError::new_err(self.to_string()),
+            FlightError::Interrupted => {
+                pyo3::exceptions::PyKeyboardInterrupt::new_err(self.to_string())
+            }
         }
     }
 }

@@ -5,7 +5,8 @@
 //!
 //! One module per domain: `physics` (wind, equilibria, trim), `control` (allocation, a flight
 //! holding a setpoint), `env` (one env, the tasks), `vector` (the vector env), `wind_fit`,
-//! `errors`; `convert` holds the conversions they share.
+//! `errors`; `convert` holds the conversions they share, `interrupt` the signal checks of
+//! long batch work.
 
 use pyo3::prelude::*;
 
@@ -13,6 +14,7 @@ mod control;
 mod convert;
 mod env;
 mod errors;
+mod interrupt;
 mod physics;
 mod vector;
 mod wind_fit;

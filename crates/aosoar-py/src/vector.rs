@@ -3,9 +3,16 @@
 
 use crate::convert::{check_sizes, context, episode_options, wind_argument};
 use crate::errors::value_error;
+use crate::interrupt::run_interruptibly;
+use aosoar_flight::FlightError;
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use std::path::PathBuf;
+
+/// Steps of fewer ticks a thread than this (20-40 ms of wall time) run without watching for
+/// signals: Ctrl-C waits about that long either way, and the watch costs a thread's start
+/// (~0.1 ms), most of a step of short decisions.
+const WATCHED_TICKS: u64 = 20_000;
 
 /// A batch of environments stepped in Rust threads (GIL released) into preallocated arrays.
 #[pyclass(module = "aosoar_env._core")]
@@ -109,7 +116,11 @@ impl VecEnvCore {
         (lo.to_vec(), hi.to_vec())
     }
 
-    /// Step all envs with `actions` (n x 2, float64) into the output arrays.
+    /// Step all envs with `actions` (n x 2, float64) into the output arrays. In a step of 20,000
+    /// ticks a thread or more, signals are looked for every 50 ms: when a handler raises
+    /// (Ctrl-C), the step is rolled back whole (every env as before the call, the outputs
+    /// holding that state) and the exception propagates. An
+    /// error in one env ends that env alone (`terminations()`, `errors()`).
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -142,7 +153,19 @@ impl VecEnvCore {
             ("info", out.info.len(), n * aosoar_env::INFO_LEN),
         ])?;
         let batch = &mut self.batch;
-        py.detach(|| batch.step(&actions, out)).map_err(value_error)
+        if batch.ticks_per_thread() < WATCHED_TICKS {
+            return py.detach(|| batch.step(&actions, out)).map_err(value_error);
+        }
+        let (r, raised) = run_interruptibly(py, |stop| batch.step_until(&actions, out, stop));
+        match (r, raised) {
+            // Rolled back (the batch sees the stop flag set with the signal, also as it finishes):
+            // every env as before the call, the outputs holding that state.
+            (Err(FlightError::Interrupted), Some(signal)) => Err(signal),
+            // The signal came in the instant between the batch's last look and its return: the
+            // step completed, and the exception still propagates.
+            (r, Some(signal)) => r.map_err(value_error).and(Err(signal)),
+            (r, None) => r.map_err(value_error),
+        }
     }
 
     #[getter]
@@ -159,13 +182,28 @@ impl VecEnvCore {
         Ok(())
     }
 
-    /// Why each env's flight ended on the last step: `info["termination"]` of a single env
-    /// (None where it flew on or was reset).
+    /// Why each env's flight ended on the last step: `info["termination"]` of a single env,
+    /// `"error"` where an error ended it (None where it flew on or was reset).
     fn terminations(&self) -> Vec<Option<String>> {
-        self.batch
-            .last_ends()
-            .iter()
-            .map(|e| e.map(|e| e.reason()))
-            .collect()
+        self.batch.terminations()
+    }
+
+    /// The message of the error that ended each env's episode on the last step (None where none
+    /// did).
+    fn errors(&self) -> Vec<Option<String>> {
+        self.batch.errors()
+    }
+
+    /// Make env `i`'s next step fail with `message`, as a controller or plant error would: for
+    /// tests of the per-env error handling.
+    fn _fail_next_step(&mut self, i: usize, message: &str) -> PyResult<()> {
+        if i >= self.batch.len() {
+            return Err(value_error(format!(
+                "env {i}: the batch has {}",
+                self.batch.len()
+            )));
+        }
+        self.batch.fail_next_step(i, message);
+        Ok(())
     }
 }
