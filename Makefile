@@ -10,7 +10,7 @@ STAMP     := $(VENV)/.installed
 OUT       ?= out
 CARGO_ENV := CARGO_TERM_COLOR=never
 
-.PHONY: demo test build lint bench wheel-smoke clean
+.PHONY: demo test build lint bench soak wheel-smoke clean
 
 # The registry's packages, then the baselines (aosoar_baselines, editable: the package is
 # baselines/; their dependencies are the registry's packages, and aosoar-env is `build`).
@@ -46,6 +46,13 @@ lint: build
 
 bench: build
 	$(CARGO_ENV) cargo bench --workspace --exclude aosoar-py
+
+# 10^6 random decisions across the built-in tasks and 10^4 generated configurations, counting
+# panics, non-finite values, hangs and memory growth (docs/reliability.md; ~45 min on 2 cores).
+# Smaller: make soak SOAK="--decisions 1e5 --configs 1e3".
+SOAK ?= --decisions 1e6 --configs 1e4
+soak:
+	$(CARGO_ENV) cargo run --release -p aosoar-env --example soak -- $(SOAK)
 
 # Both wheels (aosoar-env, aosoar-baselines) into a fresh venv outside the checkout, then
 # documented commands run there (.ci/wheel-smoke).
