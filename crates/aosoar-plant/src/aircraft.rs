@@ -59,6 +59,10 @@ impl Aircraft {
     pub fn propulsion(&self) -> &Propulsion {
         &self.propulsion
     }
+
+    pub fn propulsion_mut(&mut self) -> &mut Propulsion {
+        &mut self.propulsion
+    }
 }
 
 pub fn mass_model(a: &AircraftConfig, gravity_mps2: f64) -> MassModel {

@@ -7,7 +7,8 @@
 //!
 //! Modules, one per physical idea: [`aero`], [`propulsion`], [`actuators`], [`sensors`],
 //! [`rigid_body`] (equations of motion and the RK4 integrator), [`aircraft`] (airframe plus
-//! propeller), [`trim`], [`plant`] (one tick). The wind is the `aosoar-wind` crate and the world
+//! propeller), [`trim`], [`faults`] (what a fault does to the aircraft and its air), [`plant`]
+//! (one tick). The wind is the `aosoar-wind` crate and the world
 //! geometry the `aosoar-geometry` crate.
 
 pub mod actuators;
@@ -15,6 +16,7 @@ pub mod aero;
 pub mod aircraft;
 pub mod config;
 pub mod equilibria;
+pub mod faults;
 pub mod plant;
 pub mod propulsion;
 pub mod rigid_body;

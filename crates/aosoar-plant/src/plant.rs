@@ -7,6 +7,7 @@
 use crate::actuators::{ActuatorCommand, ActuatorModel, Actuators};
 use crate::aircraft::{Aircraft, mass_model};
 use crate::config::PlantConfig;
+use crate::faults::PlantFaults;
 use crate::rigid_body::{RigidBodyState, rk4_step, tunnel_to_ned};
 use crate::sensors::{SensorReadings, SensorTruth, Sensors};
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_range};
@@ -82,6 +83,8 @@ pub struct Plant {
     readings: SensorReadings,
     ended: Option<FlightEnd>,
     dt_s: f64,
+    /// The faults acting now (none unless the flight's plan sets some).
+    faults: PlantFaults,
 }
 
 /// Everything of a [`Plant`] that changes as it flies (its configuration and the geometry and
@@ -100,6 +103,7 @@ pub struct PlantState {
     readings: SensorReadings,
     ended: Option<FlightEnd>,
     wind_blended: bool,
+    faults: PlantFaults,
 }
 
 /// Rotation of the air as the aircraft feels it, body axes (Etkin & Reid, "Dynamics of Flight",
@@ -160,6 +164,7 @@ impl Plant {
             },
             ended: None,
             dt_s,
+            faults: PlantFaults::default(),
             config,
         };
         plant.reset(initial, jet_speed_mps, slope_deg, seed)?;
@@ -182,6 +187,7 @@ impl Plant {
         self.actuators = initial.actuators;
         self.time_s = 0.0;
         self.ended = None;
+        self.set_faults(PlantFaults::default())?;
         self.turbulence.reset(seed);
         self.sensors.reset(
             // A different stream from the turbulence's, from the same seed.
@@ -219,6 +225,7 @@ impl Plant {
             readings: self.readings,
             ended: self.ended,
             wind_blended: self.wind.is_blended(),
+            faults: self.faults,
         }
     }
 
@@ -236,10 +243,12 @@ impl Plant {
             return Err(ConfigError::new("state", "a flying state must be finite"));
         }
         check_conditions(s.jet_speed_mps, s.slope_deg)?;
+        s.faults.check()?;
         if s.slope_deg != self.world.slope_deg() {
             self.world.set_slope(s.slope_deg)?;
         }
         self.world.reset_cache();
+        self.set_faults(s.faults)?;
         self.wind
             .restore(s.jet_speed_mps, s.slope_deg, s.wind_blended);
         self.sensors = s.sensors.clone();
@@ -272,6 +281,23 @@ impl Plant {
         Ok(())
     }
 
+    /// The faults acting now ([`PlantFaults`]).
+    pub fn faults(&self) -> &PlantFaults {
+        &self.faults
+    }
+
+    /// Fly with `faults` from the next tick on (a flight's fault plan sets them; none after a
+    /// reset). Values that cannot be flown are refused and change nothing.
+    pub fn set_faults(&mut self, faults: PlantFaults) -> Result<(), ConfigError> {
+        faults.check()?;
+        let nominal = self.config.aircraft.propulsion.motor.battery_voltage_v;
+        self.aircraft
+            .propulsion_mut()
+            .set_battery_voltage(faults.battery_voltage_v.unwrap_or(nominal));
+        self.faults = faults;
+        Ok(())
+    }
+
     /// Turbulence on (default) or off (mean wind only).
     pub fn set_turbulence(&mut self, enabled: bool) {
         self.turbulence_enabled = enabled;
@@ -298,6 +324,11 @@ impl Plant {
             point_gust_t = r_tb * Vector3::from(g.velocity);
             gust_t = r_tb * Vector3::new(k * g.velocity[0], g.velocity[1], k * g.velocity[2]);
             rotation_b += Vector3::from(g.rotation);
+        }
+        // Only when there is one: adding a zero would turn a -0.0 into +0.0.
+        if self.faults.gust_t != Vector3::zeros() {
+            gust_t += self.faults.gust_t;
+            point_gust_t += self.faults.gust_t;
         }
         self.wind_at_aircraft = WindAtAircraft {
             mean_t,
@@ -326,6 +357,14 @@ impl Plant {
             .attitude_nb
             .inverse_transform_vector(&tunnel_to_ned(&v_air_t));
         let omega_air_b = s.omega_b - air.rotation_b;
+        let k = self.faults.elevator_effectiveness;
+        if k != 1.0 {
+            // The elevator's lift and moment are linear in its deflection (aero.rs): a factor on
+            // its effect is the same factor on the deflection the airframe feels.
+            let mut a = self.actuators;
+            a.surfaces.elevator *= k;
+            return self.aircraft.wrench(&v_air_b, &omega_air_b, &a);
+        }
         self.aircraft
             .wrench(&v_air_b, &omega_air_b, &self.actuators)
     }
@@ -360,7 +399,13 @@ impl Plant {
         if self.ended.is_some() {
             return self.ended;
         }
-        self.actuator_model.step(&mut self.actuators, command);
+        if self.faults.is_none() {
+            self.actuator_model.step(&mut self.actuators, command);
+        } else {
+            let command = self.faulted(command);
+            self.actuator_model.step(&mut self.actuators, &command);
+            self.faults.hold_stuck(&mut self.actuators.surfaces);
+        }
         let air = self.sample_wind();
         // The rotor's speed over the tick, from the torques at its start.
         let v = self.axial_airspeed(&air);
@@ -392,6 +437,20 @@ impl Plant {
             self.readings = self.read_sensors(&air, Some(mean_force_b));
         }
         self.ended
+    }
+
+    /// The command as the faults let it reach the actuators: none to a failed motor, scaled by
+    /// the voltage for the `curve` model on a sagging battery.
+    fn faulted(&self, command: &ActuatorCommand) -> ActuatorCommand {
+        let mut c = *command;
+        if self.faults.motor_failed {
+            c.throttle = 0.0;
+        } else if let (Some(v), crate::propulsion::Propulsion::Curve(_)) =
+            (self.faults.battery_voltage_v, self.aircraft.propulsion())
+        {
+            c.throttle *= v / self.config.aircraft.propulsion.motor.battery_voltage_v;
+        }
+        c
     }
 
     fn check_end(&mut self) -> Option<FlightEnd> {
@@ -454,6 +513,22 @@ impl Plant {
         self.aircraft
             .propulsion()
             .motor_throttle(self.actuators.throttle)
+    }
+
+    /// The propeller's thrust now, N along body x (negative: the drag of an idle or windmilling
+    /// rotor), in the wind of the last tick.
+    pub fn thrust_n(&self) -> f64 {
+        let w = &self.wind_at_aircraft;
+        let air = AirAtAircraft {
+            velocity_t: w.mean_t + w.gust_t,
+            at_pitot_t: w.mean_t + w.point_gust_t,
+            rotation_b: Vector3::zeros(),
+        };
+        let a = &self.actuators;
+        self.aircraft
+            .propulsion()
+            .thrust_torque(a.throttle, a.rotor_rev_per_s, self.axial_airspeed(&air))
+            .0
     }
 
     /// True airspeed, m/s.

@@ -242,6 +242,14 @@ impl Propulsion {
         }
     }
 
+    /// Run the `chain` model's motor on a battery of `volts` (open circuit); the `curve` model
+    /// has no battery (the plant scales its throttle instead, `faults::PlantFaults`).
+    pub fn set_battery_voltage(&mut self, volts: f64) {
+        if let Propulsion::Chain(r) = self {
+            r.motor.set_battery_voltage(volts);
+        }
+    }
+
     /// Whether the motor's command is lagged by `actuators.motor_time_constant_s` (the `curve`
     /// model) or goes straight to the ESC, the rotor's inertia making the lag (`chain`).
     pub fn lagged_command(&self) -> bool {

@@ -81,6 +81,11 @@ impl Motor {
         }
     }
 
+    /// Run on a battery of `volts` (open circuit), e.g. a sagging one.
+    pub fn set_battery_voltage(&mut self, volts: f64) {
+        self.battery_v = volts;
+    }
+
     /// The no-load speed at full duty, rad/s.
     pub fn top_speed_rad_s(&self) -> f64 {
         self.battery_v / self.k
