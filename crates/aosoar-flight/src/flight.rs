@@ -1,6 +1,7 @@
 //! A closed-loop flight: plant + autopilot + schedules + cost, ticked at the plant's rate.
 
 use crate::cost::{CostGains, CostTerms};
+use crate::faults::{FaultPlan, FaultState};
 use crate::schedule::Schedule;
 use aosoar_autopilot::estimation::MAX_LATENCY_S;
 use aosoar_autopilot::{Autopilot, AutopilotError, Commands, ControllerConfig, Measurements};
@@ -98,6 +99,7 @@ pub struct FlightState {
     window: CostTerms,
     total: CostTerms,
     ended: Option<FlightEnd>,
+    faults: FaultState,
 }
 
 pub struct Flight {
@@ -108,6 +110,7 @@ pub struct Flight {
     window: CostTerms,
     total: CostTerms,
     ended: Option<FlightEnd>,
+    faults: FaultState,
 }
 
 fn measurements(r: &SensorReadings, time_s: f64) -> Measurements {
@@ -248,6 +251,7 @@ impl Flight {
             window: CostTerms::default(),
             total: CostTerms::default(),
             ended: None,
+            faults: FaultState::default(),
         };
         let c = Commands {
             elevator_rad: initial.actuators.surfaces.elevator,
@@ -304,6 +308,7 @@ impl Flight {
             window: self.window,
             total: self.total,
             ended: self.ended,
+            faults: self.faults.clone(),
         }
     }
 
@@ -326,7 +331,43 @@ impl Flight {
         self.window = s.window;
         self.total = s.total;
         self.ended = s.ended;
+        self.faults = s.faults.clone();
         Ok(())
+    }
+
+    /// Fly `plan`'s faults (`crate::faults`), from the start: set before the first tick.
+    pub fn set_faults(&mut self, plan: FaultPlan) {
+        self.faults = FaultState::new(plan);
+    }
+
+    pub fn faults(&self) -> &FaultState {
+        &self.faults
+    }
+
+    /// The sensor readings as they reach the autopilot (the plant's, through the sensor
+    /// faults).
+    pub fn readings(&self) -> aosoar_plant::sensors::SensorReadings {
+        let r = self.plant.readings();
+        if self.faults.is_empty() {
+            *r
+        } else {
+            self.faults.sensed(r, self.plant.time_s())
+        }
+    }
+
+    /// Why the flight ended, naming the faults begun before: "crash: ramp (after
+    /// motor_failure at 212.3 s)".
+    pub fn end_reason(&self) -> Option<String> {
+        let end = self.ended?;
+        let begun = self.faults.begun(self.plant.time_s());
+        if begun.is_empty() {
+            return Some(end.reason());
+        }
+        let list: Vec<String> = begun
+            .iter()
+            .map(|f| format!("{} at {:.1} s", f.kind.name(), f.time_s))
+            .collect();
+        Some(format!("{} (after {})", end.reason(), list.join(", ")))
     }
 
     /// Refuse setpoints outside the jet, in solids or non-finite; the flight is unchanged then.
@@ -355,12 +396,16 @@ impl Flight {
             return Ok(self.ended);
         }
         let t = self.plant.time_s();
-        let jet = self.setup.jet_speed_mps.value(t);
+        let mut jet = self.setup.jet_speed_mps.value(t);
         let slope = quantised(self.setup.slope_deg.value(t));
+        if !self.faults.is_empty() {
+            jet += self.faults.jet_step_mps(t);
+            self.faults.update(&mut self.plant, t)?;
+        }
         if jet != self.plant.jet_speed_mps() || slope != self.plant.slope_deg() {
             self.plant.set_conditions(jet, slope)?;
         }
-        let m = measurements(self.plant.readings(), t);
+        let m = measurements(&self.readings(), t);
         let c = self.autopilot.step(&m)?;
         self.last_commands = c;
         self.ended = self.plant.step(&actuator_command(&c));
