@@ -21,8 +21,11 @@ use std::sync::Arc;
 /// in the tunnel frame (m, truth, not what the aircraft knows), airspeed and jet speed m/s, slope
 /// deg, time s (since the episode began), soared 0 or 1. `throttle_pct` is the commanded
 /// throttle (what the cost weighs), `motor_throttle_pct` what the motor receives after the ESC's
-/// start threshold; both decision means.
-pub const INFO_FIELDS: [(&str, usize); 13] = [
+/// start threshold; both decision means. `fault_kind` and `fault_time_s`: the latest fault begun
+/// by then, its place in [`aosoar_flight::faults::KIND_NAMES`] and when it began (s since the
+/// episode began); both -1 before any, and in tasks without faults (numbers, so that infos
+/// compare equal, and never a fault's).
+pub const INFO_FIELDS: [(&str, usize); 15] = [
     ("cost", 1),
     ("throttle_pct", 1),
     ("motor_throttle_pct", 1),
@@ -36,9 +39,16 @@ pub const INFO_FIELDS: [(&str, usize); 13] = [
     ("slope_deg", 1),
     ("time", 1),
     ("soared", 1),
+    ("fault_kind", 1),
+    ("fault_time_s", 1),
 ];
 /// Entries of [`Episode::info`].
-pub const INFO_LEN: usize = 17;
+pub const INFO_LEN: usize = 19;
+
+/// The episode's fault draws come from their own stream of its seed (this mixed in): a task
+/// with faults draws its conditions and turbulence seed as the same task without them, and a
+/// task without faults draws nothing more.
+const FAULT_STREAM: u64 = 0xFA17_5EED_0000_0001;
 
 /// How an action moves the setpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -389,7 +399,11 @@ impl Episode {
             turbulence,
         };
         let plant_seed = rng.next_u64();
-        let flight = Flight::new(setup, start, options.turbulence_seed.unwrap_or(plant_seed))?;
+        let mut flight = Flight::new(setup, start, options.turbulence_seed.unwrap_or(plant_seed))?;
+        if let Some(faults) = &task.faults {
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ FAULT_STREAM);
+            flight.set_faults(faults.plan(|| unit(&mut rng)));
+        }
         let last = Decision {
             terms: CostTerms::default(),
             cost: 0.0,
@@ -579,7 +593,24 @@ impl Episode {
             s.slope_deg,
             d.time_s,
             f64::from(u8::from(d.soared)),
+            self.fault().map_or(-1.0, |f| f.kind.index() as f64),
+            self.fault().map_or(-1.0, |f| f.time_s),
         ]
+    }
+
+    /// The latest fault begun by now (None before any, and in a task without faults).
+    pub fn fault(&self) -> Option<aosoar_flight::faults::Fault> {
+        self.flight
+            .faults()
+            .begun(self.flight.plant().time_s())
+            .last()
+            .copied()
+    }
+
+    /// Why the flight ended, naming the faults begun before it ([`Flight::end_reason`]):
+    /// `info["termination"]`.
+    pub fn termination(&self) -> Option<String> {
+        self.last.end.and(self.flight.end_reason())
     }
 
     /// What the aircraft itself knows, as f32 ([`observation::OBSERVATION_FIELDS`]): motion-capture
@@ -592,7 +623,8 @@ impl Episode {
         let ap = self.flight.autopilot();
         let e = ap.estimate();
         let (r, p, y) = e.attitude_nb.euler_angles();
-        let m = self.flight.plant().readings();
+        // What reaches the autopilot: a mocap fault shows.
+        let m = &self.flight.readings();
         let t = &self.last.terms;
         let sp = ap.setpoint();
         let v = [
@@ -876,6 +908,72 @@ mod tests {
             a[2].terms.throttle_pct
         );
         assert!(a.iter().all(|d| !d.terminated && d.reward == -d.cost));
+    }
+
+    /// A task's faults draw from their own stream: the `faults` task (the default task's
+    /// conditions) flies the default task's episode of the same seed bit for bit until its fault
+    /// comes (60 s at the earliest).
+    #[test]
+    fn faults_leave_the_draws_of_the_conditions_and_the_turbulence_alone() {
+        let (p, w) = parts();
+        let c = ControllerConfig::default_config();
+        let plain = Task::load("default").unwrap();
+        let faulted = Task::load("faults").unwrap();
+        for seed in [1, 2] {
+            let mut a = Episode::new(&plain, p.clone(), c, w.clone(), seed, true).unwrap();
+            let mut b = Episode::new(&faulted, p.clone(), c, w.clone(), seed, true).unwrap();
+            let plan = b.flight().faults().plan().to_vec();
+            assert_eq!(plan.len(), 1);
+            assert!((60.0..=300.0).contains(&plan[0].time_s), "{plan:?}");
+            let sp = a.flight().setpoint();
+            for _ in 0..3 {
+                assert_eq!(a.step(sp[0], sp[2]).unwrap(), b.step(sp[0], sp[2]).unwrap());
+            }
+            assert_eq!(a.flight().sample(), b.flight().sample());
+            assert_eq!(a.observation(), b.observation());
+            assert!(b.fault().is_none() && b.info()[INFO_LEN - 1] == -1.0);
+        }
+        // Another seed, another fault or time.
+        let plans: Vec<_> = (0..8)
+            .map(|seed| {
+                Episode::new(&faulted, p.clone(), c, w.clone(), seed, false)
+                    .unwrap()
+                    .flight()
+                    .faults()
+                    .plan()
+                    .to_vec()
+            })
+            .collect();
+        assert!(plans.windows(2).any(|p| p[0] != p[1]));
+        let kinds: std::collections::BTreeSet<_> = plans.iter().map(|p| p[0].kind.name()).collect();
+        assert!(kinds.len() > 2, "{kinds:?}");
+    }
+
+    /// A motor failure at the standby: the aircraft cannot hold without thrust and the episode
+    /// ends with the physical reason and the fault named; info gives the fault's time.
+    #[test]
+    fn an_episode_ended_after_a_fault_names_it() {
+        let (p, w) = parts();
+        let text = format!(
+            "{}\n[faults]\npick = \"all\"\n[[faults.list]]\nkind = \"motor_failure\"\ntime_s = 2.0\n",
+            crate::task::BUILT_IN[0].1
+        );
+        let task = Task::from_str(&text, "t.toml").unwrap();
+        let mut e = Episode::new(&task, p, ControllerConfig::default_config(), w, 1, true).unwrap();
+        let sp = e.flight().setpoint();
+        let mut d = e.step(sp[0], sp[2]).unwrap();
+        assert_eq!(e.fault().unwrap().kind.name(), "motor_failure");
+        assert_eq!(e.info()[INFO_LEN - 1], 2.0);
+        for _ in 0..20 {
+            if d.terminated {
+                break;
+            }
+            d = e.step(sp[0], sp[2]).unwrap();
+        }
+        assert!(d.terminated, "{d:?}");
+        let r = e.termination().unwrap();
+        assert!(r.ends_with(" (after motor_failure at 2.0 s)"), "{r}");
+        assert!(r.starts_with(&d.end.unwrap().reason()), "{r}");
     }
 
     #[test]

@@ -1,18 +1,20 @@
 //! Tasks (`configs/tasks/*.toml`): the conditions of a flight (jet speed and slope, constant,
 //! scheduled or drawn per episode), where it starts, where setpoints may go, its horizon and
-//! decision period, and the AOSearch cost's gains. Selected by name or by a path to a TOML file.
+//! decision period, the AOSearch cost's gains and the faults flown (`[faults]`, docs/faults.md).
+//! Selected by name or by a path to a TOML file.
 
 use crate::observation::ObservationParams;
 use aosoar_config::TunnelGeometry;
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_positive, check_range, from_toml_str};
 use aosoar_flight::cost::CostGains;
+use aosoar_flight::faults::{FaultKind, FaultSpec};
 use aosoar_flight::schedule::Schedule;
 use aosoar_wind::WindSpec;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The repository's tasks, compiled in.
-pub const BUILT_IN: [(&str, &str); 6] = [
+pub const BUILT_IN: [(&str, &str); 8] = [
     (
         "default",
         include_str!("../../../configs/tasks/default.toml"),
@@ -34,6 +36,8 @@ pub const BUILT_IN: [(&str, &str); 6] = [
         "model_21",
         include_str!("../../../configs/tasks/model_21.toml"),
     ),
+    ("faults", include_str!("../../../configs/tasks/faults.toml")),
+    ("gusts", include_str!("../../../configs/tasks/gusts.toml")),
 ];
 
 /// A condition: constant, piecewise-linear in time, or drawn uniformly per episode.
@@ -110,6 +114,9 @@ pub struct Task {
     /// ([`aosoar_wind::spec`]).
     #[serde(default)]
     pub wind: WindSpec,
+    /// The faults flown (aosoar_flight::faults): none without the table.
+    #[serde(default)]
+    pub faults: Option<FaultSpec>,
     /// The folder of the task's file (None for a built-in task): relative field paths are
     /// looked up there first.
     #[serde(skip)]
@@ -383,9 +390,42 @@ impl Task {
             0.0,
             100.0,
         )?;
+        if let Some(f) = &self.faults {
+            f.validate()?;
+            self.check_jet_steps(f)?;
+        }
         self.observation
             .map_or(Ok(()), |o| o.validate())
             .map_err(|e| e.in_table("observation"))
+    }
+
+    /// That the jet speed stays a jet's (within the plant's range, above 1 m/s) with all the
+    /// task's jet steps on top of any of its conditions' speeds.
+    fn check_jet_steps(&self, f: &FaultSpec) -> Result<(), ConfigError> {
+        let steps: Vec<(usize, f64)> = f
+            .list
+            .iter()
+            .enumerate()
+            .filter_map(|(i, e)| match e.fault(0.0).kind {
+                FaultKind::JetStep { step_mps } => Some((i, step_mps)),
+                _ => None,
+            })
+            .collect();
+        let (lo, hi) = self.conditions.jet_speed_mps.range();
+        let up: f64 = steps.iter().map(|s| s.1.max(0.0)).sum();
+        let down: f64 = steps.iter().map(|s| s.1.min(0.0)).sum();
+        let (jmin, jmax) = (1.0, aosoar_plant::plant::JET_SPEED_RANGE_MPS.1);
+        for (i, _) in steps {
+            if hi + up > jmax || lo + down < jmin {
+                return Err(ConfigError::new(
+                    format!("faults.list[{i}].step_mps"),
+                    format!(
+                        "the jet's {lo}..{hi} m/s with the task's steps ({down:+} .. {up:+} m/s)                          leaves [{jmin}, {jmax}] m/s"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     pub fn cost_gains(&self) -> CostGains {
@@ -458,6 +498,56 @@ mod tests {
         let w = Task::load_in("wind_sweep", Some(&dir)).unwrap();
         assert_eq!(w.horizon_s, Task::load("wind_sweep").unwrap().horizon_s);
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The fault tasks: `faults` one fault a episode drawn from its list, `gusts` its gusts.
+    #[test]
+    fn the_fault_tasks_list_their_faults() {
+        let f = Task::load("faults").unwrap().faults.unwrap();
+        assert_eq!(f.pick, aosoar_flight::faults::Pick::One);
+        assert!(f.list.len() >= 8, "{}", f.list.len());
+        let g = Task::load("gusts").unwrap().faults.unwrap();
+        assert!(
+            g.list
+                .iter()
+                .all(|e| e.kind == aosoar_flight::faults::KindName::Gust)
+        );
+        assert!(Task::load("default").unwrap().faults.is_none());
+    }
+
+    /// A task's faults are refused naming the key: a kind that does not exist, a negative
+    /// duration, a key no fault takes, a jet step out of the jet's range.
+    #[test]
+    fn bad_faults_are_refused_naming_the_key() {
+        let base = BUILT_IN[0].1;
+        let with = |faults: &str| Task::from_str(&format!("{base}\n{faults}"), "t.toml");
+        let head = "[faults]\npick = \"one\"\n[[faults.list]]\n";
+        let e = with(&format!("{head}kind = \"engine_fire\"\ntime_s = 1.0\n")).unwrap_err();
+        assert_eq!(e.key, "kind", "{e}");
+        assert!(e.to_string().contains("motor_failure"), "{e}");
+        let e = with(&format!(
+            "{head}kind = \"mocap_dropout\"\ntime_s = 1.0\nduration_s = -1.0\n"
+        ))
+        .unwrap_err();
+        assert_eq!(e.key, "faults.list[0].duration_s", "{e}");
+        assert!(e.to_string().starts_with("t.toml"), "{e}");
+        let e = with(&format!(
+            "{head}kind = \"motor_failure\"\ntime_s = 1.0\nvolts = 9.0\n"
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("volts"), "{e}");
+        let e = with("[faults]\npick = \"some\"\nlist = []\n").unwrap_err();
+        assert_eq!(e.key, "pick", "{e}");
+        let e = with("[faults]\npick = \"all\"\nlist = []\nextra = 1\n").unwrap_err();
+        assert!(e.to_string().contains("extra"), "{e}");
+        let e = with(&format!(
+            "{head}kind = \"jet_step\"\ntime_s = 1.0\nstep_mps = 25.0\n"
+        ))
+        .unwrap_err();
+        assert_eq!(e.key, "faults.list[0].step_mps", "{e}");
+        // Before the start.
+        let e = with(&format!("{head}kind = \"motor_failure\"\ntime_s = -5.0\n")).unwrap_err();
+        assert_eq!(e.key, "faults.list[0].time_s", "{e}");
     }
 
     #[test]

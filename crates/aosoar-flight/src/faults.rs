@@ -71,8 +71,28 @@ pub enum FaultKind {
     JetStep { step_mps: f64 },
 }
 
+/// The kinds' names, in the order of [`FaultKind::index`] (`info["fault_kind"]`).
+pub const KIND_NAMES: [&str; 8] = [
+    "motor_failure",
+    "battery_sag",
+    "mocap_dropout",
+    "mocap_glitch",
+    "stuck_servo",
+    "elevator_effectiveness",
+    "gust",
+    "jet_step",
+];
+
 impl FaultKind {
-    /// The name a task file and `info["fault"]` give it.
+    /// Its place in [`KIND_NAMES`].
+    pub fn index(&self) -> usize {
+        KIND_NAMES
+            .iter()
+            .position(|n| *n == self.name())
+            .expect("every kind is named")
+    }
+
+    /// The name a task file gives it.
     pub fn name(&self) -> &'static str {
         match self {
             FaultKind::MotorFailure => "motor_failure",
