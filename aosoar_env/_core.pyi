@@ -10,6 +10,7 @@ __all__ = [
     "CONFIG_FILES",
     "ConfigError",
     "EnvCore",
+    "FAULT_KINDS",
     "FieldError",
     "INFO_FIELDS",
     "OBSERVATION_FIELDS",
@@ -36,6 +37,8 @@ __all__ = [
 __version__: str
 # The files of a configuration folder the crates read.
 CONFIG_FILES: list[str]
+# The fault kinds' names, in the order of `info["fault_kind"]`.
+FAULT_KINDS: list[str]
 # The numbers of an env's `info`, in order: (name, entries).
 INFO_FIELDS: list[tuple[str, int]]
 # The entries of an observation, in order: (name, unit).

@@ -43,8 +43,9 @@ original would. ``spec.max_episode_steps`` (made with ``gymnasium.make``) is the
 decisions to the task's horizon; the env truncates itself there (no ``TimeLimit`` on top).
 
 Termination: crash (with the obstacle's name in ``info["termination"]``) or leaving the jet or
-the hall. Truncation: at the end of the first decision reaching the task's horizon. Seeding:
-``reset(seed=s)`` makes the episode reproducible bit for bit.
+the hall; after a task's fault the reason names it (``"crash: ramp (after motor_failure at
+212.3 s)"``, ``docs/faults.md``). Truncation: at the end of the first decision reaching the
+task's horizon. Seeding: ``reset(seed=s)`` makes the episode reproducible bit for bit.
 
 Rendering (:mod:`aosoar_env.render`): ``render_mode="rgb_array"`` makes ``render()`` return the
 tunnel's side view as a (480, 720, 3) ``uint8`` frame; ``"human"`` shows it in a matplotlib
@@ -180,8 +181,8 @@ class AOSoarEnv(gym.Env):
 
     Args:
         task: A built-in task's name (``default``, ``wind_sweep``, ``slope_sweep``, ``no_ramp``,
-            ``cfd_21``, ``model_21``) or a task TOML file; a name is looked up in ``config``'s
-            ``tasks/`` first.
+            ``cfd_21``, ``model_21``, ``faults``, ``gusts``) or a task TOML file; a name is looked
+            up in ``config``'s ``tasks/`` first.
         action_mode: ``"delta"`` (setpoint moves in units of the task's largest step) or
             ``"absolute"`` (setpoints relative to the ramp's top edge, m).
         turbulence: Dryden turbulence on (True) or the mean wind alone.

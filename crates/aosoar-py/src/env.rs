@@ -16,7 +16,7 @@ pub struct EnvCore {
 }
 
 /// A single env's `info`: the episode's [`aosoar_env::INFO_FIELDS`] (the vector envs' rows hold
-/// the same numbers) and why the flight ended.
+/// the same numbers) and why the flight ended (naming the faults begun before).
 fn decision_info<'py>(py: Python<'py>, e: &aosoar_env::Episode) -> PyResult<Bound<'py, PyDict>> {
     let values = e.info();
     let info = PyDict::new(py);
@@ -30,7 +30,7 @@ fn decision_info<'py>(py: Python<'py>, e: &aosoar_env::Episode) -> PyResult<Boun
         }
         at += width;
     }
-    info.set_item("termination", e.last().end.map(|e| e.reason()))?;
+    info.set_item("termination", e.termination())?;
     Ok(info)
 }
 

@@ -34,6 +34,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         aosoar_env::OBSERVATION_FIELDS.to_vec(),
     )?;
     m.add("OBSERVATION_LEN", aosoar_env::OBSERVATION_LEN)?;
+    // The fault kinds' names, in the order of `info["fault_kind"]`.
+    m.add("FAULT_KINDS", aosoar_flight::faults::KIND_NAMES.to_vec())?;
     // The files of a configuration folder the crates read.
     m.add("CONFIG_FILES", aosoar_config::CONFIG_FILES.to_vec())?;
     Ok(())
