@@ -45,7 +45,14 @@ episode (one row of ``results.csv``):
   points above the nozzle's upper lip that no setpoint reaches), mean over the flight and at
   its end;
 * ``final_x_from_edge_m`` / ``final_z_above_edge_m``: where the aircraft was at the end, ahead
-  of (upstream) and above the ramp's top edge.
+  of (upstream) and above the ramp's top edge;
+* robustness, on tasks with faults (``faults``, ``gusts``; docs/faults.md): ``fault`` and
+  ``fault_time_s`` (the episode's first fault; empty and NaN when none came before its end),
+  ``crashed_after_fault``, ``recovery_s`` (from the fault to the end of the first decision after
+  it ending within 0.1 m of its setpoint in x and z: a decision's resolution) and
+  ``throttle_after_fault_pct`` (the mean commanded throttle from the fault on). ``summary.md``
+  then has a robustness table too:
+  ``python -m aosoar_baselines.benchmark --policy aosearch ppo sac --task faults gusts``.
 
 A crashed episode's metrics cover the time it flew, and its stretches of soaring count as they
 were; the crash itself is in ``crashed`` (and its penalty in the env's reward, not in
@@ -74,11 +81,19 @@ from .metrics import (  # noqa: F401
     SOARED_PCT,
     episode_metrics,
     equilibrium_distance,
+    fault_metrics,
     new_spots,
     soaring_stretches,
     task_region,
 )
-from .report import FIELDS, summarize, write_doc, write_figures, write_results  # noqa: F401
+from .report import (  # noqa: F401
+    FIELDS,
+    summarize,
+    summarize_robustness,
+    write_doc,
+    write_figures,
+    write_results,
+)
 
 
 def task_label(task: str) -> str:
@@ -125,11 +140,13 @@ def fly_episode(
 
     Returns:
         ``log`` (the per-decision log, numpy columns), ``termination`` (why it ended before
-        its horizon, or None) and ``crashed``.
+        its horizon, or None), ``crashed``, and ``fault`` and ``fault_time_s`` (the first fault
+        begun, by name, and when; ``""`` and NaN if none).
     """
     import gymnasium as gym
 
     import aosoar_env  # noqa: F401
+    from aosoar_env._core import FAULT_KINDS
     from aosoar_env.flightlog import FlightLog
 
     from .policies import make_policy
@@ -149,14 +166,23 @@ def fly_episode(
     else:
         agent = make_policy(policy, env, seed=seed)
     first, done = True, False
+    fault, fault_time_s = "", float("nan")
     while not done:
         action, _ = agent.predict(obs, episode_start=np.array([first]), deterministic=True)
         first = False
         obs, _, terminated, truncated, info = env.step(action)
         done = terminated or truncated
+        if not fault and info["fault_kind"] >= 0:
+            fault, fault_time_s = FAULT_KINDS[int(info["fault_kind"])], float(info["fault_time_s"])
     env.close()
     termination = info["termination"]
-    return {"log": env.columns, "termination": termination, "crashed": termination is not None}
+    return {
+        "log": env.columns,
+        "termination": termination,
+        "crashed": termination is not None,
+        "fault": fault,
+        "fault_time_s": fault_time_s,
+    }
 
 
 _WORKER_CACHE: dict = {}
@@ -167,6 +193,7 @@ def _run(job: tuple[str, str, int, str | None]) -> dict:
     ep = fly_episode(policy, task, seed, _WORKER_CACHE, config)
     row = {"policy": policy, "task": task, "seed": seed}
     row.update(episode_metrics(ep["log"], ep["termination"], task, config, policy))
+    row.update(fault_metrics(ep["log"], ep["fault"], ep["fault_time_s"], ep["termination"]))
     return {"row": row, "log": ep["log"]}
 
 

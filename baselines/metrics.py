@@ -1,6 +1,7 @@
 """The benchmark's per-episode metrics, from a per-decision flight log: throttle, the times to
 zero throttle, to soaring and to AOSearch's threshold, the stretches of soaring and the new spots,
-the cost, and the distance to the soaring equilibria. Each is defined in the doc of
+the cost, and the distance to the soaring equilibria; after a task's fault (docs/faults.md), the
+time to recover and the throttle spent. Each is defined in the doc of
 :mod:`aosoar_baselines.benchmark` (its ``--help``).
 """
 
@@ -13,6 +14,7 @@ import numpy as np
 SOARED_PCT = 1.0  # zero-throttle soaring is mean throttle < 1 % (logs without the
 # env's own ``soared`` column; the env flags it with its task's ``soared_throttle_pct``, 1 %) ...
 SOARED_FOR_S = 10.0  # ... for at least 10 s
+RECOVERED_M = 0.1  # recovered from a fault: back within 0.1 m of the setpoint (x-z)
 
 
 @functools.lru_cache(maxsize=256)
@@ -118,6 +120,47 @@ def new_spots(log: dict, stretches: list[tuple[int, int]], min_move_m: float) ->
         )
         count += bool(moved >= min_move_m - 1e-9 and changed)
     return count
+
+
+def fault_metrics(log: dict, fault: str, fault_time_s: float, termination: str | None) -> dict:
+    """The robustness metrics of an episode whose first fault was ``fault`` at ``fault_time_s``
+    (``""`` and NaN: none came): whether it crashed after it, the time from it to the end of the
+    first decision after it that ended within :data:`RECOVERED_M` of its setpoint (in x and z;
+    NaN if none did; the log's resolution is the decision), and the mean commanded throttle from
+    the fault to the end (the throttle the fault cost)."""
+    m = {
+        "fault": fault,
+        "fault_time_s": fault_time_s,
+        "crashed_after_fault": 0,
+        "recovery_s": float("nan"),
+        "throttle_after_fault_pct": float("nan"),
+    }
+    if not fault:
+        return m
+    m["crashed_after_fault"] = int(termination is not None and "(after " in termination)
+    t = np.asarray(log["time"], float)
+    after = t > fault_time_s
+    if not after.any():
+        return m
+    dist = np.hypot(
+        np.asarray(log["x"]) - np.asarray(log["setpoint_x"]),
+        np.asarray(log["z"]) - np.asarray(log["setpoint_z"]),
+    )
+    # A decision the flight ended in is no recovery.
+    flown = np.ones(len(t), bool)
+    if termination is not None:
+        flown[-1] = False
+    back = np.flatnonzero(after & flown & (dist < RECOVERED_M))
+    if len(back):
+        m["recovery_s"] = float(t[back[0]] - fault_time_s)
+    # The decisions' throttle over the time after the fault (the decision it came in, in part).
+    start = np.concatenate([[0.0], t[:-1]])
+    span = np.clip(t - np.maximum(start, fault_time_s), 0.0, None)
+    if span.sum() > 0:
+        m["throttle_after_fault_pct"] = float(
+            np.sum(span * np.asarray(log["throttle_pct"])) / span.sum()
+        )
+    return m
 
 
 def episode_metrics(

@@ -18,6 +18,7 @@ FIELDS = (
     "soaring_onsets", "new_spots", "mean_cost", "crashed",
     "termination", "mean_equilibrium_distance_m", "final_equilibrium_distance_m",
     "final_x_from_edge_m", "final_z_above_edge_m", "jet_speed_start", "slope_deg_start",
+    "fault", "fault_time_s", "crashed_after_fault", "recovery_s", "throttle_after_fault_pct",
 )  # fmt: skip
 
 
@@ -32,6 +33,9 @@ def write_results(rows: list[dict], out: str) -> None:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write(summarize(rows))
+        robustness = summarize_robustness(rows)
+        if robustness:
+            f.write("\n" + robustness)
 
 
 def summarize(rows: list[dict]) -> str:
@@ -96,6 +100,52 @@ def summarize(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def summarize_robustness(rows: list[dict]) -> str:
+    """A markdown table of the episodes a fault came in (tasks with faults, docs/faults.md): per
+    policy and task, crashes after the fault, the time to recover to within 0.1 m of the
+    setpoint, the throttle after it; per fault kind too. Empty if no episode had a fault."""
+    faulted = [r for r in rows if r.get("fault")]
+    if not faulted:
+        return ""
+    lines = [
+        "| policy | task | fault | episodes with it | crashes after it | time to recover s"
+        " (recovered/episodes) | throttle after it % |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+
+    def ms(values, fmt):
+        v = np.array([x for x in values if np.isfinite(x)], dtype=float)
+        if len(v) == 0:
+            return "-"
+        if len(v) == 1:
+            return fmt.format(v[0])
+        return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
+
+    groups = sorted({(r["policy"], r["task"]) for r in faulted})
+    for policy, task in groups:
+        rs = [r for r in faulted if r["policy"] == policy and r["task"] == task]
+        kinds = sorted({r["fault"] for r in rs})
+        for kind in ["all", *kinds] if len(kinds) > 1 else kinds:
+            ks = rs if kind == "all" else [r for r in rs if r["fault"] == kind]
+            recovered = sum(np.isfinite(r["recovery_s"]) for r in ks)
+            lines.append(
+                "| "
+                + " | ".join(
+                    [
+                        policy,
+                        task,
+                        kind,
+                        str(len(ks)),
+                        str(sum(r["crashed_after_fault"] for r in ks)),
+                        f"{ms([r['recovery_s'] for r in ks], '{:.0f}')} ({recovered}/{len(ks)})",
+                        ms([r["throttle_after_fault_pct"] for r in ks], "{:.1f}"),
+                    ]
+                )
+                + " |"
+            )
+    return "\n".join(lines) + "\n"
+
+
 def write_figures(log: dict, out: str, stem: str, config: str | None = None) -> list[str]:
     """The paper-style figures of one episode (time series; track over the excess-updraft map)
     in the tunnel of ``config``."""
@@ -146,6 +196,11 @@ def write_doc(rows, path: str, out: str, command: str, figure_seed: int) -> str:
         "0.3 in cost); AOSearch's, hold's and random's rows stayed the same to the last digit.",
         "",
         summarize(rows),
+        *(
+            ["## Robustness: the episodes a fault came in", "", summarize_robustness(rows)]
+            if summarize_robustness(rows)
+            else []
+        ),
         "## The targets, evaluated on these rows",
         "",
         "| target | measured | met |",

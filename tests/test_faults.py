@@ -88,3 +88,39 @@ def test_a_bad_fault_is_refused_naming_its_key(tmp_path):
     )
     with pytest.raises(Exception, match=r"faults\.list\[0\]\.duration_s"):
         gym.make("AOSoar-v0", task=task)
+
+
+def test_the_benchmark_measures_a_fault_s_crash_recovery_and_throttle(tmp_path):
+    from aosoar_baselines import benchmark
+    from aosoar_baselines.metrics import fault_metrics
+    from aosoar_baselines.report import summarize_robustness
+
+    # A log by hand: the fault at 7 s; 0.3 m off at 10 s, back within 0.1 m at 15 s.
+    log = {
+        "time": np.array([5.0, 10.0, 15.0, 20.0]),
+        "x": np.array([-1.0, -1.3, -1.05, -1.0]),
+        "z": np.array([1.0, 1.0, 1.0, 1.0]),
+        "setpoint_x": np.full(4, -1.0),
+        "setpoint_z": np.full(4, 1.0),
+        "throttle_pct": np.array([20.0, 40.0, 30.0, 20.0]),
+    }
+    m = fault_metrics(log, "gust", 7.0, None)
+    assert m["recovery_s"] == 8.0 and m["crashed_after_fault"] == 0
+    # 3 s of the decision at 40 %, then 5 s at 30 % and 5 s at 20 %.
+    assert m["throttle_after_fault_pct"] == pytest.approx((3 * 40 + 5 * 30 + 5 * 20) / 13)
+    assert math.isnan(fault_metrics(log, "", float("nan"), None)["recovery_s"])
+    # A whole (short) episode of the hold policy with a motor failure at 2 s.
+    task = _task(
+        tmp_path,
+        '[faults]\npick = "all"\n[[faults.list]]\nkind = "motor_failure"\ntime_s = 2.0\n',
+    )
+    text = pathlib.Path(task).read_text().replace("horizon_s = 600.0", "horizon_s = 30.0")
+    pathlib.Path(task).write_text(text)
+    row = benchmark._run(("hold", task, 1, None))["row"]
+    assert row["fault"] == "motor_failure" and row["fault_time_s"] == 2.0
+    assert row["crashed_after_fault"] == row["crashed"]
+    assert row["throttle_after_fault_pct"] > 0.0
+    table = summarize_robustness([row])
+    assert "| hold |" in table and "motor_failure" in table
+    benchmark.write_results([row], str(tmp_path))
+    assert "crashes after it" in (tmp_path / "summary.md").read_text()
