@@ -85,6 +85,8 @@ pub struct Plant {
     dt_s: f64,
     /// The faults acting now (none unless the flight's plan sets some).
     faults: PlantFaults,
+    /// Whether any fault acts: one flag on the hot path instead of the faults' comparisons.
+    faulted: bool,
 }
 
 /// Everything of a [`Plant`] that changes as it flies (its configuration and the geometry and
@@ -165,6 +167,7 @@ impl Plant {
             ended: None,
             dt_s,
             faults: PlantFaults::default(),
+            faulted: false,
             config,
         };
         plant.reset(initial, jet_speed_mps, slope_deg, seed)?;
@@ -295,6 +298,7 @@ impl Plant {
             .propulsion_mut()
             .set_battery_voltage(faults.battery_voltage_v.unwrap_or(nominal));
         self.faults = faults;
+        self.faulted = !faults.is_none();
         Ok(())
     }
 
@@ -326,7 +330,7 @@ impl Plant {
             rotation_b += Vector3::from(g.rotation);
         }
         // Only when there is one: adding a zero would turn a -0.0 into +0.0.
-        if self.faults.gust_t != Vector3::zeros() {
+        if self.faulted && self.faults.gust_t != Vector3::zeros() {
             gust_t += self.faults.gust_t;
             point_gust_t += self.faults.gust_t;
         }
@@ -351,22 +355,29 @@ impl Plant {
             .x
     }
 
-    fn wrench(&self, s: &RigidBodyState, air: &AirAtAircraft) -> crate::aero::Wrench {
+    /// The actuators as the airframe feels them: an elevator of reduced effectiveness deflects
+    /// less in effect. (Its lift and moment are linear in its deflection, aero.rs: a factor on
+    /// its effect is the same factor on the deflection.)
+    fn felt_actuators(&self) -> Actuators {
+        let mut a = self.actuators;
+        if self.faulted {
+            a.surfaces.elevator *= self.faults.elevator_effectiveness;
+        }
+        a
+    }
+
+    fn wrench(
+        &self,
+        s: &RigidBodyState,
+        air: &AirAtAircraft,
+        actuators: &Actuators,
+    ) -> crate::aero::Wrench {
         let v_air_t = s.velocity_t - air.velocity_t;
         let v_air_b = s
             .attitude_nb
             .inverse_transform_vector(&tunnel_to_ned(&v_air_t));
         let omega_air_b = s.omega_b - air.rotation_b;
-        let k = self.faults.elevator_effectiveness;
-        if k != 1.0 {
-            // The elevator's lift and moment are linear in its deflection (aero.rs): a factor on
-            // its effect is the same factor on the deflection the airframe feels.
-            let mut a = self.actuators;
-            a.surfaces.elevator *= k;
-            return self.aircraft.wrench(&v_air_b, &omega_air_b, &a);
-        }
-        self.aircraft
-            .wrench(&v_air_b, &omega_air_b, &self.actuators)
+        self.aircraft.wrench(&v_air_b, &omega_air_b, actuators)
     }
 
     /// Read the sensors at the current state; `force_b` is the body force the accelerometer
@@ -378,7 +389,7 @@ impl Plant {
         force_b: Option<Vector3<f64>>,
     ) -> SensorReadings {
         let s = self.state;
-        let force_b = force_b.unwrap_or_else(|| self.wrench(&s, air).force);
+        let force_b = force_b.unwrap_or_else(|| self.wrench(&s, air, &self.felt_actuators()).force);
         let specific_force_b = force_b / self.mass.mass_kg;
         let v_air_b = s
             .attitude_nb
@@ -399,7 +410,7 @@ impl Plant {
         if self.ended.is_some() {
             return self.ended;
         }
-        if self.faults.is_none() {
+        if !self.faulted {
             self.actuator_model.step(&mut self.actuators, command);
         } else {
             let command = self.faulted(command);
@@ -416,11 +427,19 @@ impl Plant {
             self.dt_s,
         );
         let mass = &self.mass;
+        // The actuators themselves when no fault acts (no copy on the hot path).
+        let felt_copy;
+        let felt = if self.faulted {
+            felt_copy = self.felt_actuators();
+            &felt_copy
+        } else {
+            &self.actuators
+        };
         // RK4's stage weights 1, 2, 2, 1 (/6) also give the mean force over the tick.
         let mut stage = 0;
         let mut mean_force_b = Vector3::zeros();
         let next = rk4_step(&self.state, self.dt_s, |s| {
-            let w = self.wrench(s, &air);
+            let w = self.wrench(s, &air, felt);
             let weight = if stage == 0 || stage == 3 {
                 1.0 / 6.0
             } else {
