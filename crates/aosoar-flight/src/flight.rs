@@ -405,7 +405,15 @@ impl Flight {
         if jet != self.plant.jet_speed_mps() || slope != self.plant.slope_deg() {
             self.plant.set_conditions(jet, slope)?;
         }
-        let m = measurements(&self.readings(), t);
+        // The plant's readings themselves when no fault acts (no copy on the hot path).
+        let sensed;
+        let r = if self.faults.is_empty() {
+            self.plant.readings()
+        } else {
+            sensed = self.faults.sensed(self.plant.readings(), t);
+            &sensed
+        };
+        let m = measurements(r, t);
         let c = self.autopilot.step(&m)?;
         self.last_commands = c;
         self.ended = self.plant.step(&actuator_command(&c));
