@@ -7,6 +7,7 @@
 use crate::actuators::{ActuatorCommand, ActuatorModel, Actuators};
 use crate::aircraft::{Aircraft, mass_model};
 use crate::config::PlantConfig;
+use crate::faults::PlantFaults;
 use crate::rigid_body::{RigidBodyState, rk4_step, tunnel_to_ned};
 use crate::sensors::{SensorReadings, SensorTruth, Sensors};
 use aosoar_config::{ConfigError, SLOPE_RANGE_DEG, check_range};
@@ -82,6 +83,10 @@ pub struct Plant {
     readings: SensorReadings,
     ended: Option<FlightEnd>,
     dt_s: f64,
+    /// The faults acting now (none unless the flight's plan sets some).
+    faults: PlantFaults,
+    /// Whether any fault acts: one flag on the hot path instead of the faults' comparisons.
+    faulted: bool,
 }
 
 /// Everything of a [`Plant`] that changes as it flies (its configuration and the geometry and
@@ -100,6 +105,7 @@ pub struct PlantState {
     readings: SensorReadings,
     ended: Option<FlightEnd>,
     wind_blended: bool,
+    faults: PlantFaults,
 }
 
 /// Rotation of the air as the aircraft feels it, body axes (Etkin & Reid, "Dynamics of Flight",
@@ -160,6 +166,8 @@ impl Plant {
             },
             ended: None,
             dt_s,
+            faults: PlantFaults::default(),
+            faulted: false,
             config,
         };
         plant.reset(initial, jet_speed_mps, slope_deg, seed)?;
@@ -182,6 +190,7 @@ impl Plant {
         self.actuators = initial.actuators;
         self.time_s = 0.0;
         self.ended = None;
+        self.set_faults(PlantFaults::default())?;
         self.turbulence.reset(seed);
         self.sensors.reset(
             // A different stream from the turbulence's, from the same seed.
@@ -219,6 +228,7 @@ impl Plant {
             readings: self.readings,
             ended: self.ended,
             wind_blended: self.wind.is_blended(),
+            faults: self.faults,
         }
     }
 
@@ -236,10 +246,12 @@ impl Plant {
             return Err(ConfigError::new("state", "a flying state must be finite"));
         }
         check_conditions(s.jet_speed_mps, s.slope_deg)?;
+        s.faults.check()?;
         if s.slope_deg != self.world.slope_deg() {
             self.world.set_slope(s.slope_deg)?;
         }
         self.world.reset_cache();
+        self.set_faults(s.faults)?;
         self.wind
             .restore(s.jet_speed_mps, s.slope_deg, s.wind_blended);
         self.sensors = s.sensors.clone();
@@ -272,6 +284,24 @@ impl Plant {
         Ok(())
     }
 
+    /// The faults acting now ([`PlantFaults`]).
+    pub fn faults(&self) -> &PlantFaults {
+        &self.faults
+    }
+
+    /// Fly with `faults` from the next tick on (a flight's fault plan sets them; none after a
+    /// reset). Values that cannot be flown are refused and change nothing.
+    pub fn set_faults(&mut self, faults: PlantFaults) -> Result<(), ConfigError> {
+        faults.check()?;
+        let nominal = self.config.aircraft.propulsion.motor.battery_voltage_v;
+        self.aircraft
+            .propulsion_mut()
+            .set_battery_voltage(faults.battery_voltage_v.unwrap_or(nominal));
+        self.faults = faults;
+        self.faulted = !faults.is_none();
+        Ok(())
+    }
+
     /// Turbulence on (default) or off (mean wind only).
     pub fn set_turbulence(&mut self, enabled: bool) {
         self.turbulence_enabled = enabled;
@@ -299,6 +329,11 @@ impl Plant {
             gust_t = r_tb * Vector3::new(k * g.velocity[0], g.velocity[1], k * g.velocity[2]);
             rotation_b += Vector3::from(g.rotation);
         }
+        // Only when there is one: adding a zero would turn a -0.0 into +0.0.
+        if self.faulted && self.faults.gust_t != Vector3::zeros() {
+            gust_t += self.faults.gust_t;
+            point_gust_t += self.faults.gust_t;
+        }
         self.wind_at_aircraft = WindAtAircraft {
             mean_t,
             gust_t,
@@ -320,14 +355,29 @@ impl Plant {
             .x
     }
 
-    fn wrench(&self, s: &RigidBodyState, air: &AirAtAircraft) -> crate::aero::Wrench {
+    /// The actuators as the airframe feels them: an elevator of reduced effectiveness deflects
+    /// less in effect. (Its lift and moment are linear in its deflection, aero.rs: a factor on
+    /// its effect is the same factor on the deflection.)
+    fn felt_actuators(&self) -> Actuators {
+        let mut a = self.actuators;
+        if self.faulted {
+            a.surfaces.elevator *= self.faults.elevator_effectiveness;
+        }
+        a
+    }
+
+    fn wrench(
+        &self,
+        s: &RigidBodyState,
+        air: &AirAtAircraft,
+        actuators: &Actuators,
+    ) -> crate::aero::Wrench {
         let v_air_t = s.velocity_t - air.velocity_t;
         let v_air_b = s
             .attitude_nb
             .inverse_transform_vector(&tunnel_to_ned(&v_air_t));
         let omega_air_b = s.omega_b - air.rotation_b;
-        self.aircraft
-            .wrench(&v_air_b, &omega_air_b, &self.actuators)
+        self.aircraft.wrench(&v_air_b, &omega_air_b, actuators)
     }
 
     /// Read the sensors at the current state; `force_b` is the body force the accelerometer
@@ -339,7 +389,7 @@ impl Plant {
         force_b: Option<Vector3<f64>>,
     ) -> SensorReadings {
         let s = self.state;
-        let force_b = force_b.unwrap_or_else(|| self.wrench(&s, air).force);
+        let force_b = force_b.unwrap_or_else(|| self.wrench(&s, air, &self.felt_actuators()).force);
         let specific_force_b = force_b / self.mass.mass_kg;
         let v_air_b = s
             .attitude_nb
@@ -360,7 +410,13 @@ impl Plant {
         if self.ended.is_some() {
             return self.ended;
         }
-        self.actuator_model.step(&mut self.actuators, command);
+        if !self.faulted {
+            self.actuator_model.step(&mut self.actuators, command);
+        } else {
+            let command = self.faulted(command);
+            self.actuator_model.step(&mut self.actuators, &command);
+            self.faults.hold_stuck(&mut self.actuators.surfaces);
+        }
         let air = self.sample_wind();
         // The rotor's speed over the tick, from the torques at its start.
         let v = self.axial_airspeed(&air);
@@ -371,11 +427,19 @@ impl Plant {
             self.dt_s,
         );
         let mass = &self.mass;
+        // The actuators themselves when no fault acts (no copy on the hot path).
+        let felt_copy;
+        let felt = if self.faulted {
+            felt_copy = self.felt_actuators();
+            &felt_copy
+        } else {
+            &self.actuators
+        };
         // RK4's stage weights 1, 2, 2, 1 (/6) also give the mean force over the tick.
         let mut stage = 0;
         let mut mean_force_b = Vector3::zeros();
         let next = rk4_step(&self.state, self.dt_s, |s| {
-            let w = self.wrench(s, &air);
+            let w = self.wrench(s, &air, felt);
             let weight = if stage == 0 || stage == 3 {
                 1.0 / 6.0
             } else {
@@ -392,6 +456,20 @@ impl Plant {
             self.readings = self.read_sensors(&air, Some(mean_force_b));
         }
         self.ended
+    }
+
+    /// The command as the faults let it reach the actuators: none to a failed motor, scaled by
+    /// the voltage for the `curve` model on a sagging battery.
+    fn faulted(&self, command: &ActuatorCommand) -> ActuatorCommand {
+        let mut c = *command;
+        if self.faults.motor_failed {
+            c.throttle = 0.0;
+        } else if let (Some(v), crate::propulsion::Propulsion::Curve(_)) =
+            (self.faults.battery_voltage_v, self.aircraft.propulsion())
+        {
+            c.throttle *= v / self.config.aircraft.propulsion.motor.battery_voltage_v;
+        }
+        c
     }
 
     fn check_end(&mut self) -> Option<FlightEnd> {
@@ -454,6 +532,22 @@ impl Plant {
         self.aircraft
             .propulsion()
             .motor_throttle(self.actuators.throttle)
+    }
+
+    /// The propeller's thrust now, N along body x (negative: the drag of an idle or windmilling
+    /// rotor), in the wind of the last tick.
+    pub fn thrust_n(&self) -> f64 {
+        let w = &self.wind_at_aircraft;
+        let air = AirAtAircraft {
+            velocity_t: w.mean_t + w.gust_t,
+            at_pitot_t: w.mean_t + w.point_gust_t,
+            rotation_b: Vector3::zeros(),
+        };
+        let a = &self.actuators;
+        self.aircraft
+            .propulsion()
+            .thrust_torque(a.throttle, a.rotor_rev_per_s, self.axial_airspeed(&air))
+            .0
     }
 
     /// True airspeed, m/s.
