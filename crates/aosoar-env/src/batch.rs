@@ -70,6 +70,8 @@ struct Slot {
     needs_reset: bool,
     /// Why the flight of the last step ended (None if it did not, or the step reset it).
     last_end: Option<FlightEnd>,
+    /// That end as `info["termination"]` words it, naming the faults begun before it.
+    last_termination: Option<String>,
     /// The message of the error that ended this env's episode on the last step.
     last_error: Option<String>,
     /// Where this env was when the step under way began: what an interrupted step rolls back to.
@@ -86,6 +88,7 @@ struct Saved {
     seeds: EpisodeSeeds,
     needs_reset: bool,
     last_end: Option<FlightEnd>,
+    last_termination: Option<String>,
     last_error: Option<String>,
 }
 
@@ -96,6 +99,7 @@ impl Slot {
             seeds: EpisodeSeeds::after(i as u64),
             needs_reset: true,
             last_end: None,
+            last_termination: None,
             last_error: None,
             saved: None,
             fail_next: None,
@@ -109,6 +113,7 @@ impl Slot {
             seeds: self.seeds.clone(),
             needs_reset: self.needs_reset,
             last_end: self.last_end,
+            last_termination: self.last_termination.clone(),
             last_error: self.last_error.clone(),
         });
     }
@@ -126,6 +131,7 @@ impl Slot {
         self.seeds = s.seeds;
         self.needs_reset = s.needs_reset;
         self.last_end = s.last_end;
+        self.last_termination = s.last_termination;
         self.last_error = s.last_error;
     }
 
@@ -137,6 +143,7 @@ impl Slot {
         }
         self.needs_reset = false;
         self.last_end = None;
+        self.last_termination = None;
         self.last_error = None;
     }
 }
@@ -279,6 +286,7 @@ fn step_env(
     let d = e.step_action_until(a, b, mode, stop)?;
     w.slot.needs_reset = d.terminated || d.truncated;
     w.slot.last_end = d.end;
+    w.slot.last_termination = e.termination();
     w.obs.copy_from_slice(&e.observation());
     w.fin.copy_from_slice(w.obs);
     w.info.copy_from_slice(&e.info());
@@ -286,7 +294,10 @@ fn step_env(
     if same_step && w.slot.needs_reset {
         let e = maker.episode(w.slot.seeds.next_seed(), &EpisodeOptions::default())?;
         w.obs.copy_from_slice(&e.observation());
+        // The step reports the episode that ended, though the next one has begun.
+        let (end, termination) = (w.slot.last_end, w.slot.last_termination.take());
         w.slot.start(e);
+        (w.slot.last_end, w.slot.last_termination) = (end, termination);
     }
     Ok(())
 }
@@ -318,6 +329,7 @@ fn end_with_error(w: &mut EnvStep<'_>, maker: &EpisodeMaker, message: String, sa
     (*w.reward, *w.term, *w.trunc) = (0.0, false, true);
     slot.needs_reset = true;
     slot.last_end = None;
+    slot.last_termination = None;
     slot.last_error = Some(message);
     if same_step {
         let next = catch_unwind(AssertUnwindSafe(|| {
@@ -614,8 +626,8 @@ impl Batch {
     }
 
     /// Why each env ended on the last step, as `info["termination"]` names it: the flight's end
-    /// ([`FlightEnd::reason`]), `"error"` where an error ended it ([`Batch::errors`]), None
-    /// where it flew on or was reset.
+    /// and the faults begun before it ([`Episode::termination`]), `"error"` where an error ended
+    /// it ([`Batch::errors`]), None where it flew on or was reset.
     pub fn terminations(&self) -> Vec<Option<String>> {
         self.slots
             .iter()
@@ -623,7 +635,7 @@ impl Batch {
                 s.last_error
                     .as_ref()
                     .map(|_| "error".to_string())
-                    .or_else(|| s.last_end.map(|e| e.reason()))
+                    .or_else(|| s.last_termination.clone())
             })
             .collect()
     }
@@ -897,6 +909,39 @@ mod tests {
         for (i, s) in before.iter().enumerate() {
             let now = b.episode(i).unwrap().snapshot();
             assert_eq!(format!("{now:?}"), format!("{s:?}"));
+        }
+    }
+
+    /// The batch words an ending as the single env does, naming the faults begun before it, in
+    /// both autoreset modes (same-step mode has started the next episode by then).
+    #[test]
+    fn an_ending_after_a_fault_is_named_in_both_autoreset_modes() {
+        let text = format!(
+            "{}\n[faults]\npick = \"all\"\n[[faults.list]]\nkind = \"motor_failure\"\ntime_s = 2.0\n",
+            crate::task::BUILT_IN[0].1
+        );
+        let task = Task::from_str(&text, "t.toml").unwrap();
+        for autoreset in [Autoreset::NextStep, Autoreset::SameStep] {
+            let mut b = batch_of(&task, 1, 1, autoreset);
+            let mut out = StepBuffers::new(1);
+            b.reset(1, &mut out.obs).unwrap();
+            let mut ended = None;
+            for _ in 0..40 {
+                b.step(&[0.0, 0.0], out.step_out()).unwrap();
+                if out.terminated[0] {
+                    ended = b.terminations()[0].clone();
+                    break;
+                }
+            }
+            let ended = ended.expect("the motor failure ends the flight");
+            assert!(
+                ended.ends_with("(after motor_failure at 2.0 s)"),
+                "{autoreset:?}: {ended}"
+            );
+            assert_eq!(
+                b.last_ends()[0].map(|e| e.reason()).as_deref(),
+                ended.split(" (").next()
+            );
         }
     }
 }
