@@ -65,10 +65,16 @@ def test_ctrl_c_during_a_long_step_rolls_it_back_and_is_raised_promptly():
     obs0, _ = env.reset(seed=11)
     twin.reset(seed=11)
     actions = np.tile([0.4, -0.3], (8, 1))
-    started = time.perf_counter()
-    threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT)).start()
-    with pytest.raises(KeyboardInterrupt):
-        env.step(actions)
+    # Python leaves SIGINT ignored when it started so (a background job of a script, as CI runs
+    # it): install the handler Ctrl-C meets in a terminal for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        started = time.perf_counter()
+        threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT)).start()
+        with pytest.raises(KeyboardInterrupt):
+            env.step(actions)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - started < 0.6, "honoured within about 50 ms of wall time"
     np.testing.assert_array_equal(env.unwrapped._batch.obs, obs0)  # the arrays hold the start
     # Rolled back whole: the same step again is the uninterrupted twin's, bit for bit.
