@@ -38,16 +38,18 @@ def write_results(rows: list[dict], out: str) -> None:
             f.write("\n" + robustness)
 
 
+def _mean_sd(values, fmt="{:.2f}") -> str:
+    """Mean ± sample standard deviation of the finite values ("-" if none, the value if one)."""
+    v = np.array([x for x in values if np.isfinite(x)], dtype=float)
+    if len(v) == 0:
+        return "-"
+    if len(v) == 1:
+        return fmt.format(v[0])
+    return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
+
+
 def summarize(rows: list[dict]) -> str:
     """A markdown table: per policy and task, mean and standard deviation over the seeds."""
-
-    def ms(values, fmt="{:.2f}"):
-        v = np.array([x for x in values if np.isfinite(x)], dtype=float)
-        if len(v) == 0:
-            return "-"
-        if len(v) == 1:
-            return fmt.format(v[0])
-        return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
 
     lines = [
         "| policy | task | seeds | mean throttle % | throttle % while soaring, commanded / motor"
@@ -69,7 +71,7 @@ def summarize(rows: list[dict]) -> str:
         soared = [r for r in rs if np.isfinite(r["time_to_soaring_s"])]
 
         def col(key, fmt="{:.2f}", rs=rs):
-            return ms([r[key] for r in rs], fmt)
+            return _mean_sd([r[key] for r in rs], fmt)
 
         def median(key, rs=rs):
             v = [r[key] for r in rs if np.isfinite(r[key])]
@@ -113,14 +115,6 @@ def summarize_robustness(rows: list[dict]) -> str:
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
 
-    def ms(values, fmt):
-        v = np.array([x for x in values if np.isfinite(x)], dtype=float)
-        if len(v) == 0:
-            return "-"
-        if len(v) == 1:
-            return fmt.format(v[0])
-        return f"{fmt.format(v.mean())} ± {fmt.format(v.std(ddof=1))}"
-
     groups = sorted({(r["policy"], r["task"]) for r in faulted})
     for policy, task in groups:
         rs = [r for r in faulted if r["policy"] == policy and r["task"] == task]
@@ -137,8 +131,9 @@ def summarize_robustness(rows: list[dict]) -> str:
                         kind,
                         str(len(ks)),
                         str(sum(r["crashed_after_fault"] for r in ks)),
-                        f"{ms([r['recovery_s'] for r in ks], '{:.0f}')} ({recovered}/{len(ks)})",
-                        ms([r["throttle_after_fault_pct"] for r in ks], "{:.1f}"),
+                        f"{_mean_sd([r['recovery_s'] for r in ks], '{:.0f}')}"
+                        f" ({recovered}/{len(ks)})",
+                        _mean_sd([r["throttle_after_fault_pct"] for r in ks], "{:.1f}"),
                     ]
                 )
                 + " |"
