@@ -118,16 +118,25 @@ impl Slot {
         });
     }
 
-    /// Back to where the step began ([`Slot::save`]).
-    fn roll_back(&mut self) {
-        let Some(s) = self.saved.take() else { return };
-        if let Some(old) = s.replaced {
+    /// This env's episode back to where the step began ([`Slot::save`]): the one an autoreset
+    /// replaced, put back, and its state restored.
+    fn restore_episode(&mut self) {
+        let Some(saved) = self.saved.as_mut() else {
+            return;
+        };
+        if let Some(old) = saved.replaced.take() {
             self.episode = Some(old);
         }
-        if let (Some(e), Some(state)) = (self.episode.as_mut(), &s.episode) {
+        if let (Some(e), Some(state)) = (self.episode.as_mut(), &saved.episode) {
             e.restore(state)
                 .expect("a batch's own snapshot restores into its own episode");
         }
+    }
+
+    /// Back to where the step began ([`Slot::save`]).
+    fn roll_back(&mut self) {
+        self.restore_episode();
+        let Some(s) = self.saved.take() else { return };
         self.seeds = s.seeds;
         self.needs_reset = s.needs_reset;
         self.last_end = s.last_end;
@@ -302,30 +311,28 @@ fn step_env(
     Ok(())
 }
 
+/// An env's observation (and final observation) and `info` rows as its episode stands (zeros
+/// before its first reset).
+fn write_rows_as_they_are(e: Option<&Episode>, obs: &mut [f32], fin: &mut [f32], info: &mut [f64]) {
+    match e {
+        Some(e) => {
+            obs.copy_from_slice(&e.observation());
+            info.copy_from_slice(&e.info());
+        }
+        None => {
+            obs.fill(0.0);
+            info.fill(0.0);
+        }
+    }
+    fin.copy_from_slice(obs);
+}
+
 /// End env `w`'s episode because of `message`: back where the step began, truncated with reward
 /// 0, its termination `"error"`; reset next, or at once in same-step mode.
 fn end_with_error(w: &mut EnvStep<'_>, maker: &EpisodeMaker, message: String, same_step: bool) {
     let slot = &mut *w.slot;
-    if let Some(saved) = slot.saved.as_mut() {
-        if let Some(old) = saved.replaced.take() {
-            slot.episode = Some(old);
-        }
-        if let (Some(e), Some(state)) = (slot.episode.as_mut(), &saved.episode) {
-            // The snapshot is of this very episode: it restores.
-            let _ = e.restore(state);
-        }
-    }
-    match slot.episode.as_deref() {
-        Some(e) => {
-            w.obs.copy_from_slice(&e.observation());
-            w.info.copy_from_slice(&e.info());
-        }
-        None => {
-            w.obs.fill(0.0);
-            w.info.fill(0.0);
-        }
-    }
-    w.fin.copy_from_slice(w.obs);
+    slot.restore_episode();
+    write_rows_as_they_are(slot.episode.as_deref(), w.obs, w.fin, w.info);
     (*w.reward, *w.term, *w.trunc) = (0.0, false, true);
     slot.needs_reset = true;
     slot.last_end = None;
@@ -588,18 +595,12 @@ impl Batch {
                 for (i, s) in self.slots.iter_mut().enumerate() {
                     s.roll_back();
                     let row = i * OBSERVATION_LEN..(i + 1) * OBSERVATION_LEN;
-                    let irow = i * INFO_LEN..(i + 1) * INFO_LEN;
-                    match s.episode.as_deref() {
-                        Some(e) => {
-                            obs[row.clone()].copy_from_slice(&e.observation());
-                            info[irow].copy_from_slice(&e.info());
-                        }
-                        None => {
-                            obs[row.clone()].fill(0.0);
-                            info[irow].fill(0.0);
-                        }
-                    }
-                    final_obs[row.clone()].copy_from_slice(&obs[row]);
+                    write_rows_as_they_are(
+                        s.episode.as_deref(),
+                        &mut obs[row.clone()],
+                        &mut final_obs[row],
+                        &mut info[i * INFO_LEN..(i + 1) * INFO_LEN],
+                    );
                     (reward[i], terminated[i], truncated[i]) = (0.0, false, false);
                 }
                 Err(FlightError::Interrupted)
