@@ -29,6 +29,17 @@ pub struct OuterParams {
     pub speed_gain_horizontal: f64,
     pub speed_gain_vertical: f64,
     pub max_speed_mps: f64,
+    /// The speed setpoint downstream is bounded so that the airspeed stays above this (m/s).
+    pub min_airspeed_mps: f64,
+    /// The speed setpoint's descent bound (m/s): descending at zero throttle trades height for
+    /// speed over ground that the loop must then brake.
+    pub max_descent_speed_mps: f64,
+    /// Geofence ahead: the furthest upstream the centre of gravity may go (tunnel x, m), and the
+    /// deceleration (m/s^2) the speed setpoint towards it assumes to stop there.
+    pub fence_x_max_m: f64,
+    pub fence_decel_mps2: f64,
+    /// The factor on `wv`'s z while the aircraft is faster towards the fence than it can stop from.
+    pub fence_z_weight: f64,
     pub max_accel_horizontal_base_mps2: f64,
     pub max_accel_horizontal_per_airspeed: f64,
     pub max_accel_vertical_mps2: f64,
@@ -149,6 +160,11 @@ impl ControllerConfig {
         )?;
         check_range(&k("speed_gain_vertical"), o.speed_gain_vertical, 0.0, 20.0)?;
         check_positive(&k("max_speed_mps"), o.max_speed_mps, 20.0)?;
+        check_range(&k("min_airspeed_mps"), o.min_airspeed_mps, 0.0, 30.0)?;
+        check_positive(&k("max_descent_speed_mps"), o.max_descent_speed_mps, 20.0)?;
+        check_range(&k("fence_x_max_m"), o.fence_x_max_m, -20.0, 20.0)?;
+        check_positive(&k("fence_decel_mps2"), o.fence_decel_mps2, 50.0)?;
+        check_range(&k("fence_z_weight"), o.fence_z_weight, 0.0, 1.0)?;
         check_positive(
             &k("max_accel_horizontal_base_mps2"),
             o.max_accel_horizontal_base_mps2,

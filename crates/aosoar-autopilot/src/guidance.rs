@@ -55,6 +55,19 @@ pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> 
     if n > p.max_speed_mps {
         speed_sp *= p.max_speed_mps / n;
     }
+    speed_sp.z = speed_sp.z.max(-p.max_descent_speed_mps);
+    // Flying upstream, the air-relative speed along x is about the airspeed, so the wind along
+    // x is about airspeed - v.x: a ground speed downstream faster than that less the minimum
+    // airspeed would slow the aircraft towards the stall.
+    let wind_x = i.airspeed_mps - i.velocity_t.x;
+    speed_sp.x = speed_sp.x.max(p.min_airspeed_mps - wind_x);
+    let stoppable = fence_stoppable_speed_mps(p, i);
+    speed_sp.x = speed_sp.x.min(stoppable);
+    // Faster than that, height gives way: at zero throttle braking means pitching up, which
+    // climbs, and a descent demand would pitch down against it.
+    if i.velocity_t.x > stoppable {
+        speed_sp.z = speed_sp.z.max(0.0);
+    }
     let dv = speed_sp - i.velocity_t;
     let mut a = Vector3::new(
         p.speed_gain_horizontal * dv.x,
@@ -71,6 +84,13 @@ pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> 
     a.z =
         a.z.clamp(-p.max_accel_vertical_mps2, p.max_accel_vertical_mps2);
     a
+}
+
+/// The speed towards the geofence ahead (m/s) from which the aircraft stops before it at
+/// `fence_decel_mps2` (v^2 = 2 a d).
+pub fn fence_stoppable_speed_mps(p: &OuterParams, i: &OuterInputs) -> f64 {
+    let room = (p.fence_x_max_m - i.position_t.x).max(0.0);
+    (2.0 * p.fence_decel_mps2 * room).sqrt()
 }
 
 /// Angle of the air's flow above the horizon (rad), as the aircraft can estimate it: the angle of
@@ -128,6 +148,12 @@ pub fn step(
         err[k] = err[k].clamp(-l, l);
     }
     let g = effectiveness(p, i);
+    // Running at the fence, x comes before z in the allocation too: pitch acts more on z than on
+    // x, and with z's weight a compromise would leave the aircraft too little pitch to brake.
+    let mut wv = p.wv;
+    if i.velocity_t.x > fence_stoppable_speed_mps(p, i) {
+        wv[2] *= p.fence_z_weight;
+    }
     let g_row_major = [
         g[(0, 0)],
         g[(0, 1)],
@@ -167,7 +193,7 @@ pub fn step(
             v: err.as_slice(),
             u_min: &u_min,
             u_max: &u_max,
-            wv: &p.wv,
+            wv: &wv,
             wu: &p.wu,
             u_pref: &u_pref,
             // The previous solution; the solver clips it into this tick's box.
@@ -196,6 +222,65 @@ pub fn step(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// At rest 1 m ahead of the nozzle's exit, airspeed 9 m/s, pitch level.
+    fn at_rest(setpoint_t: Vector3<f64>) -> OuterInputs {
+        OuterInputs {
+            setpoint_t,
+            position_t: Vector3::new(-1.0, 0.0, 1.5),
+            velocity_t: Vector3::zeros(),
+            accel_filtered_t: Vector3::zeros(),
+            roll_filtered: 0.0,
+            pitch_filtered: 0.0,
+            thrust_filtered: 0.0,
+            body_x_t: Vector3::x(),
+            airspeed_mps: 9.0,
+            gravity_mps2: 9.81,
+        }
+    }
+
+    /// A setpoint far below asks for no faster a descent than `max_descent_speed_mps`.
+    #[test]
+    fn descent_is_bounded() {
+        let p = crate::ControllerConfig::default_config().outer;
+        let a = acceleration_reference(&p, &at_rest(Vector3::new(-1.0, 0.0, 0.0)));
+        let expected = -p.speed_gain_vertical * p.max_descent_speed_mps;
+        assert!((a.z - expected).abs() < 1e-12, "{a:?}");
+    }
+
+    /// A setpoint far downstream asks for no more ground speed downstream than keeps the
+    /// airspeed at `min_airspeed_mps`: in the bare jet's 8.5 m/s, 8.5 - min.
+    #[test]
+    fn downstream_speed_keeps_the_airspeed_floor() {
+        let p = crate::ControllerConfig::default_config().outer;
+        let mut i = at_rest(Vector3::new(-4.0, 0.0, 1.5));
+        i.airspeed_mps = 8.5;
+        let a = acceleration_reference(&p, &i);
+        let speed_sp = -(i.airspeed_mps - p.min_airspeed_mps);
+        assert!(speed_sp > -p.max_speed_mps, "the floor binds here");
+        assert!(
+            (a.x - p.speed_gain_horizontal * speed_sp).abs() < 1e-12,
+            "{a:?}"
+        );
+    }
+
+    /// Running at the fence faster than it can stop from, the loop brakes (x demand downstream)
+    /// and asks for no descent, however far below the setpoint lies.
+    #[test]
+    fn running_at_the_fence_brakes_and_lets_height_go() {
+        let p = crate::ControllerConfig::default_config().outer;
+        let mut i = at_rest(Vector3::new(p.fence_x_max_m + 0.5, 0.0, 0.5));
+        i.position_t.x = p.fence_x_max_m - 0.05;
+        i.velocity_t = Vector3::new(0.5, 0.0, -0.1);
+        assert!(i.velocity_t.x > fence_stoppable_speed_mps(&p, &i));
+        let a = acceleration_reference(&p, &i);
+        assert!(a.x < 0.0, "{a:?}");
+        assert!(a.z >= 0.0, "{a:?}");
+        // Slow enough to stop, the same aircraft may descend.
+        i.velocity_t.x = 0.0;
+        let a = acceleration_reference(&p, &i);
+        assert!(a.z < 0.0, "{a:?}");
+    }
 
     /// The pitch increment reported is the one the WLS allocated: the commanded pitch less the
     /// filtered pitch it is added to.
