@@ -3,9 +3,9 @@
 //! whose flight ends: whether the region holds setpoints the closed loop cannot hold without
 //! hitting the tunnel (docs/reliability.md; the `hold` test flies the same grid).
 //!
-//! `cargo run --release -p aosoar-env --example hold_grid -- [NX] [NZ]` (grid 6 x 5 by default:
-//! x and z each from the region's one end to the other, the heights raised to its clearance
-//! floor as an absolute action is).
+//! `cargo run --release -p aosoar-env --example hold_grid -- [NX] [NZ] [CONFIG_DIR]` (grid 6 x 5
+//! by default: x and z each from the region's one end to the other, the heights raised to its
+//! clearance floor as an absolute action is; a configuration folder as the env's `config`).
 use aosoar_env::context::Context;
 use aosoar_env::task::BUILT_IN;
 
@@ -13,7 +13,7 @@ use aosoar_env::task::BUILT_IN;
 mod hold;
 
 fn main() {
-    let ctx = Context::get(None).unwrap();
+    let ctx = Context::get(std::env::args().nth(3).map(Into::into)).unwrap();
     let nx: usize = std::env::args().nth(1).map_or(6, |s| s.parse().unwrap());
     let nz: usize = std::env::args().nth(2).map_or(5, |s| s.parse().unwrap());
     let (mut flown, mut ended) = (0, 0);

@@ -11,31 +11,16 @@ mod hold;
 
 use aosoar_env::context::Context;
 use aosoar_env::task::BUILT_IN;
+use rayon::prelude::*;
 
 #[test]
 fn every_setpoint_of_every_search_region_is_held_for_30_s_without_a_crash() {
     let ctx = Context::get(None).unwrap();
-    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
-    let results: Vec<(&str, hold::GridResult)> = std::thread::scope(|sc| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let (ctx, names) = (&ctx, &names);
-                sc.spawn(move || {
-                    names
-                        .iter()
-                        .skip(t)
-                        .step_by(threads)
-                        .map(|n| (*n, hold::hold_grid(ctx, n, 6, 5)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
+    // One task a thread (rayon's pool, as the batch uses).
+    let results: Vec<(&str, hold::GridResult)> = BUILT_IN
+        .par_iter()
+        .map(|(n, _)| (*n, hold::hold_grid(&ctx, n, 6, 5)))
+        .collect();
     let (mut flown, mut ended) = (0, Vec::new());
     for (name, r) in results {
         match r {
