@@ -1,5 +1,7 @@
 """The Gymnasium environment AOSoar-v0: the single env."""
 
+import pathlib
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -255,17 +257,30 @@ def test_vector_env_infos_are_those_of_gymnasiums_sync_vector_env():
     sync.close()
 
 
-def test_vector_env_infos_name_why_a_flight_ended():
-    # Env 0 sent 1.5 m ahead of the edge at the lowest setpoint: the nozzle block (seed 1).
-    venv = gym.make_vec("AOSoar-v0", num_envs=2, action_mode="absolute", decision_period_s=2.0)
-    venv.reset(seed=1)
+def test_vector_env_infos_name_why_a_flight_ended(tmp_path):
+    # The bare jet with one fault an episode at 1 s, drawn from its seed: a motor failure (the
+    # flight needs 38 % throttle and glides onto the plate) or an elevator at full effect (no
+    # change). Seed 5 gives env 0 the motor failure and env 1 the other.
+    task = tmp_path / "no_ramp_faulted.toml"
+    no_ramp = (
+        pathlib.Path(__file__).resolve().parents[1] / "configs/tasks/no_ramp.toml"
+    ).read_text()
+    task.write_text(
+        no_ramp.replace('name = "no_ramp"', 'name = "no_ramp_faulted"')
+        + '\n[faults]\npick = "one"\n'
+        + '[[faults.list]]\nkind = "motor_failure"\ntime_s = 1.0\n'
+        + '[[faults.list]]\nkind = "elevator_effectiveness"\nfactor = 1.0\ntime_s = 1.0\n'
+    )
+    venv = gym.make_vec("AOSoar-v0", num_envs=2, task=str(task), decision_period_s=2.0)
+    venv.reset(seed=5)
     for _ in range(20):
-        _, _, term, _, info = venv.step(np.array([[1.5, 0.0], [0.0, 0.75]], np.float32))
+        _, _, term, _, info = venv.step(np.zeros((2, 2), np.float32))
         if term.any():
             break
     assert term[0] and not term[1]
     assert info["_termination"].tolist() == [True, True]  # every env has an info (SyncVectorEnv)
-    assert info["termination"][0].startswith(("crash", "left")) and info["termination"][1] is None
+    assert info["termination"][0] == "crash: ramp (after motor_failure at 1.0 s)"
+    assert info["termination"][1] is None
     venv.close()
 
 
