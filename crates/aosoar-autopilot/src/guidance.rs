@@ -23,6 +23,8 @@ pub struct AttitudeThrustReference {
     /// The pitch increment the WLS allocated (rad): `pitch_rad` less the filtered pitch. The
     /// reference implementation's later AOSearch cost weighs its magnitude (docs/aosearch.md).
     pub pitch_increment_rad: f64,
+    /// The linear-acceleration reference (tunnel frame, m/s^2) these were allocated for.
+    pub accel_reference_t: [f64; 3],
 }
 
 /// Inputs of one outer-loop evaluation (all filtered where the INDI law needs it).
@@ -45,6 +47,15 @@ pub struct OuterInputs {
 
 /// Linear-acceleration reference of eq. 3 with the reference implementation's bounds.
 pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> {
+    acceleration_reference_given(p, i, running_at_the_fence(p, i))
+}
+
+/// [`acceleration_reference`], with whether the aircraft runs at the fence known.
+fn acceleration_reference_given(
+    p: &OuterParams,
+    i: &OuterInputs,
+    running_at_the_fence: bool,
+) -> Vector3<f64> {
     let e = i.setpoint_t - i.position_t;
     let mut speed_sp = Vector3::new(
         p.pos_gain_horizontal * e.x,
@@ -61,11 +72,10 @@ pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> 
     // airspeed would slow the aircraft towards the stall.
     let wind_x = i.airspeed_mps - i.velocity_t.x;
     speed_sp.x = speed_sp.x.max(p.min_airspeed_mps - wind_x);
-    let stoppable = fence_stoppable_speed_mps(p, i);
-    speed_sp.x = speed_sp.x.min(stoppable);
+    speed_sp.x = speed_sp.x.min(fence_stoppable_speed_mps(p, i));
     // Faster than that, height gives way: at zero throttle braking means pitching up, which
     // climbs, and a descent demand would pitch down against it.
-    if i.velocity_t.x > stoppable {
+    if running_at_the_fence {
         speed_sp.z = speed_sp.z.max(0.0);
     }
     let dv = speed_sp - i.velocity_t;
@@ -91,6 +101,11 @@ pub fn acceleration_reference(p: &OuterParams, i: &OuterInputs) -> Vector3<f64> 
 pub fn fence_stoppable_speed_mps(p: &OuterParams, i: &OuterInputs) -> f64 {
     let room = (p.fence_x_max_m - i.position_t.x).max(0.0);
     (2.0 * p.fence_decel_mps2 * room).sqrt()
+}
+
+/// The aircraft is faster towards the fence than it can stop from.
+pub fn running_at_the_fence(p: &OuterParams, i: &OuterInputs) -> bool {
+    i.velocity_t.x > fence_stoppable_speed_mps(p, i)
 }
 
 /// Angle of the air's flow above the horizon (rad), as the aircraft can estimate it: the angle of
@@ -141,7 +156,8 @@ pub fn step(
     i: &OuterInputs,
     warm: &mut [f64; 3],
 ) -> Result<AttitudeThrustReference, WlsError> {
-    let a_ref = acceleration_reference(p, i);
+    let running = running_at_the_fence(p, i);
+    let a_ref = acceleration_reference_given(p, i, running);
     let mut err = a_ref - i.accel_filtered_t;
     for k in 0..3 {
         let l = p.accel_error_limit_mps2[k];
@@ -151,7 +167,7 @@ pub fn step(
     // Running at the fence, x comes before z in the allocation too: pitch acts more on z than on
     // x, and with z's weight a compromise would leave the aircraft too little pitch to brake.
     let mut wv = p.wv;
-    if i.velocity_t.x > fence_stoppable_speed_mps(p, i) {
+    if running {
         wv[2] *= p.fence_z_weight;
     }
     let g_row_major = [
@@ -216,6 +232,7 @@ pub fn step(
         thrust,
         thrust_saturated_low: thrust <= 1e-9 * p.thrust_units_full,
         pitch_increment_rad: du[1],
+        accel_reference_t: a_ref.into(),
     })
 }
 
@@ -272,7 +289,7 @@ mod tests {
         let mut i = at_rest(Vector3::new(p.fence_x_max_m + 0.5, 0.0, 0.5));
         i.position_t.x = p.fence_x_max_m - 0.05;
         i.velocity_t = Vector3::new(0.5, 0.0, -0.1);
-        assert!(i.velocity_t.x > fence_stoppable_speed_mps(&p, &i));
+        assert!(running_at_the_fence(&p, &i));
         let a = acceleration_reference(&p, &i);
         assert!(a.x < 0.0, "{a:?}");
         assert!(a.z >= 0.0, "{a:?}");

@@ -57,7 +57,6 @@ impl std::error::Error for AutopilotError {}
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     pub reference: AttitudeThrustReference,
-    pub accel_reference_t: [f64; 3],
     pub omega_dot_filtered: [f64; 3],
 }
 
@@ -252,7 +251,6 @@ impl Autopilot {
         self.update_actuator_model(&commands);
         self.diagnostics = Diagnostics {
             reference,
-            accel_reference_t: guidance::acceleration_reference(&outer, &outer_in).into(),
             omega_dot_filtered: omega_dot_f.into(),
         };
         Ok(commands)

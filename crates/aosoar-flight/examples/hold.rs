@@ -60,7 +60,7 @@ fn main() {
                     println!(
                         "    est dz {:+.4} dx {:+.4} v {:+.3?} bias {:+.4?} a_ref {:+.3?} pitch_ref {:.3} thr_ref {:.1} sat {}",
                         e.position_t.z - s.position_m[2], e.position_t.x - s.position_m[0],
-                        e.velocity_t.as_slice(), e.accel_bias_t.as_slice(), d.accel_reference_t, d.reference.pitch_rad.to_degrees(), d.reference.thrust, d.reference.thrust_saturated_low
+                        e.velocity_t.as_slice(), e.accel_bias_t.as_slice(), d.reference.accel_reference_t, d.reference.pitch_rad.to_degrees(), d.reference.thrust, d.reference.thrust_saturated_low
                     );
                 }
             }
