@@ -8,7 +8,7 @@ keeps working); the class says what went wrong, the message says where.
 * :class:`FieldError`: a wind field (gridded CSV) that cannot be used (a :class:`ConfigError`;
   ``file`` names the field, ``key`` its line).
 * :class:`SetpointError`: a setpoint, start or action the flight refuses (outside the jet's core,
-  in a solid, not finite).
+  ahead of the controller's geofence, in a solid, not finite).
 * :class:`StateError`: a call the env's state does not allow (a step before the first reset or
   after the episode ended), or a saved state (``set_state``) that does not restore into this env.
 """

@@ -105,6 +105,9 @@ def test_fly_refuses_a_setpoint_outside_the_jet():
         physics.fly([-1.5, 2.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
     with pytest.raises(ValueError, match="not finite"):
         physics.fly([np.nan, 0.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
+    # Inside the jet but ahead of the geofence (-0.45 m): the aircraft would stop short of it.
+    with pytest.raises(ValueError, match="x = -0.35 m is ahead of the controller's geofence"):
+        physics.fly([-0.35, 0.0, 1.4], 1.0, jet_speed_mps=8.5, slope_deg=0.0)
 
 
 @pytest.mark.parametrize(

@@ -220,6 +220,15 @@ fn check_setpoint_in(
             -m
         )));
     }
+    // The outer loop's geofence stops the aircraft short of a setpoint beyond it: accepting
+    // one would be a setpoint never reached.
+    let fence = setup.controller.outer.fence_x_max_m;
+    if x > fence {
+        return Err(FlightError::Setpoint(format!(
+            "x = {x} m is ahead of the controller's geofence (controller.toml \
+             [outer] fence_x_max_m = {fence} m), which the aircraft does not pass"
+        )));
+    }
     if y.abs() > half {
         return Err(FlightError::Setpoint(format!(
             "y = {y} m is outside the jet's core |y| <= {half} m"
@@ -380,7 +389,8 @@ impl Flight {
         Some(format!("{} (after {})", end.reason(), list.join(", ")))
     }
 
-    /// Refuse setpoints outside the jet, in solids or non-finite; the flight is unchanged then.
+    /// Refuse setpoints outside the jet, in solids, ahead of the geofence or non-finite; the
+    /// flight is unchanged then.
     pub fn check_setpoint(&self, sp: [f64; 3]) -> Result<(), FlightError> {
         check_setpoint_in(
             &self.setup,
