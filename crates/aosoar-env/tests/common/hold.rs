@@ -40,22 +40,26 @@ pub fn hold_grid(ctx: &Context, name: &str, nx: usize, nz: usize) -> GridResult 
                 slope_deg: Some(Condition::Constant(slope)),
                 ..Default::default()
             };
+            // One start (its standby search) per condition; each setpoint flies from it.
+            let mut e = Episode::with_options(
+                &task,
+                ctx.config.clone(),
+                ctx.controller,
+                wind.clone(),
+                1,
+                true,
+                &opts,
+            )
+            .map_err(|err| format!("{name} jet {jet} slope {slope}: no start: {err}"))?;
+            let start = e.snapshot();
             for i in 0..nx {
                 for k in 0..nz {
                     let fx = i as f64 / (nx - 1) as f64;
                     let fz = k as f64 / (nz - 1) as f64;
                     let a = r.x_from_edge_m[0] + (r.x_from_edge_m[1] - r.x_from_edge_m[0]) * fx;
                     let b = r.z_above_edge_m[0] + (r.z_above_edge_m[1] - r.z_above_edge_m[0]) * fz;
-                    let mut e = Episode::with_options(
-                        &task,
-                        ctx.config.clone(),
-                        ctx.controller,
-                        wind.clone(),
-                        1,
-                        true,
-                        &opts,
-                    )
-                    .map_err(|err| format!("{name} jet {jet} slope {slope}: no start: {err}"))?;
+                    e.restore(&start)
+                        .map_err(|err| format!("{name}: restore: {err}"))?;
                     flown += 1;
                     for _ in 0..steps {
                         let d = e
