@@ -97,8 +97,9 @@ from .report import (  # noqa: F401
 
 
 def task_label(task: str) -> str:
-    """A task's name as a file-name part: a TOML path (``--task tasks/gusty.toml``) by its stem."""
-    if task.endswith(".toml") or os.sep in task:
+    """A task's or a policy's name as a file-name part: a path (``--task tasks/gusty.toml``,
+    ``--policy out/sac/sac_default.zip``) by its stem."""
+    if task.endswith((".toml", ".zip")) or os.sep in task:
         return os.path.splitext(os.path.basename(task))[0]
     return task
 
@@ -267,7 +268,9 @@ def run(
     rows.sort(key=lambda r: (r["task"], r["policy"], r["seed"]))
     write_results(rows, out)
     for (policy, task), log in sorted(logs.items()):
-        write_figures(log, out, f"{policy}_{task_label(task)}_seed{figure_seed}", config)
+        write_figures(
+            log, out, f"{task_label(policy)}_{task_label(task)}_seed{figure_seed}", config
+        )
     if progress:
         print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s -> {out}")
     return rows

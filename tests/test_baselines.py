@@ -583,6 +583,9 @@ def test_task_label_names_figures_of_a_task_file():
     assert task_label("wind_sweep") == "wind_sweep"
     assert task_label("/tmp/my tasks/gusty.toml") == "gusty"
     assert task_label("gusty.toml") == "gusty"
+    # A policy given as a model's path (the benchmark's figures are named by both).
+    assert task_label("out/sac_new/sac_default.zip") == "sac_default"
+    assert task_label("sac") == "sac"
 
 
 def test_positions_split_a_log_at_each_change_of_conditions_and_average_its_end():
