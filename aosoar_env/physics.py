@@ -356,7 +356,8 @@ def fly(
         rad, which the cost leaves out) and ``end`` (None, or why the flight ended).
 
     Raises:
-        SetpointError: The setpoint or the start is outside the jet or in a solid.
+        SetpointError: The setpoint or the start is outside the jet, in a solid, or ahead of
+            the controller's geofence (``fence_x_max_m``).
     """
     return _core.fly(
         _point(setpoint, "setpoint"),
