@@ -373,3 +373,30 @@ fn thirty_minutes_for_twenty_seeds() {
             .all(|(_, _, end, worst)| end.is_none() && worst.is_finite())
     );
 }
+
+/// The outer loop's geofence stops the aircraft short of a setpoint beyond it, so such a
+/// setpoint (or start) is refused, naming the fence's key; the bound follows the controller's
+/// config, and the jet's reach (`setpoint_margin_m` from the exit plane) still applies.
+#[test]
+fn a_setpoint_ahead_of_the_geofence_is_refused() {
+    let jet = || Schedule::constant(8.5);
+    let slope = || Schedule::constant(0.0);
+    let start = [-1.5, 0.0, 1.4];
+    let mut f = Flight::new(setup(jet(), slope(), false), start, 1).unwrap();
+    let fence = ControllerConfig::default_config().outer.fence_x_max_m;
+    assert!(f.set_setpoint([fence - 0.01, 0.0, 1.4]).is_ok());
+    let e = f
+        .set_setpoint([fence + 0.05, 0.0, 1.4])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("geofence") && e.contains("fence_x_max_m"), "{e}");
+    assert_eq!(f.setpoint(), [fence - 0.01, 0.0, 1.4]);
+    assert!(Flight::new(setup(jet(), slope(), false), [fence + 0.05, 0.0, 1.4], 1).is_err());
+
+    let mut moved = setup(jet(), slope(), false);
+    moved.controller.outer.fence_x_max_m = -0.2;
+    let mut f = Flight::new(moved, start, 1).unwrap();
+    assert!(f.set_setpoint([fence + 0.05, 0.0, 1.4]).is_ok());
+    let e = f.set_setpoint([-0.25, 0.0, 1.4]).unwrap_err().to_string();
+    assert!(e.contains("jet's reach"), "{e}");
+}
