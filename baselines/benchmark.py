@@ -96,12 +96,12 @@ from .report import (  # noqa: F401
 )
 
 
-def task_label(task: str) -> str:
+def file_label(name: str) -> str:
     """A task's or a policy's name as a file-name part: a path (``--task tasks/gusty.toml``,
     ``--policy out/sac/sac_default.zip``) by its stem."""
-    if task.endswith((".toml", ".zip")) or os.sep in task:
-        return os.path.splitext(os.path.basename(task))[0]
-    return task
+    if name.endswith((".toml", ".zip")) or os.sep in name:
+        return os.path.splitext(os.path.basename(name))[0]
+    return name
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -269,7 +269,7 @@ def run(
     write_results(rows, out)
     for (policy, task), log in sorted(logs.items()):
         write_figures(
-            log, out, f"{task_label(policy)}_{task_label(task)}_seed{figure_seed}", config
+            log, out, f"{file_label(policy)}_{file_label(task)}_seed{figure_seed}", config
         )
     if progress:
         print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s -> {out}")

@@ -129,9 +129,9 @@ def train(
         policy_kwargs={"net_arch": list(net_arch)},
         **hp,
     )
-    from .benchmark import task_label
+    from .benchmark import file_label
 
-    name = f"{algo}_{task_label(task)}"
+    name = f"{algo}_{file_label(task)}"
     checkpoints = CheckpointCallback(
         save_freq=max(1, 50_000 // int(cfg["num_envs"])),
         save_path=os.path.join(out, "checkpoints"),

@@ -577,15 +577,15 @@ def test_aosearch_moves_are_one_of_its_steps_or_a_stay(costs, seed):
             assert any(np.allclose(move, size * d) for d in DIRECTIONS), (cost, move)
 
 
-def test_task_label_names_figures_of_a_task_file():
-    from aosoar_baselines.benchmark import task_label
+def test_file_label_names_figures_of_a_task_or_a_model_file():
+    from aosoar_baselines.benchmark import file_label
 
-    assert task_label("wind_sweep") == "wind_sweep"
-    assert task_label("/tmp/my tasks/gusty.toml") == "gusty"
-    assert task_label("gusty.toml") == "gusty"
+    assert file_label("wind_sweep") == "wind_sweep"
+    assert file_label("/tmp/my tasks/gusty.toml") == "gusty"
+    assert file_label("gusty.toml") == "gusty"
     # A policy given as a model's path (the benchmark's figures are named by both).
-    assert task_label("out/sac_new/sac_default.zip") == "sac_default"
-    assert task_label("sac") == "sac"
+    assert file_label("out/sac_new/sac_default.zip") == "sac_default"
+    assert file_label("sac") == "sac"
 
 
 def test_positions_split_a_log_at_each_change_of_conditions_and_average_its_end():
